@@ -1,0 +1,139 @@
+"""The Python API: load a model and a cycle, change parameters, simulate, read results by name.
+
+    import dcsim
+    model = dcsim.load_model("models/test_rig_dc.yaml")
+    model.set("cyl.d_K", "90 mm")              # a parameter: no rebuild, the next run uses it
+    sol = model.simulate("cycles/test_rig_sine.yaml")
+    sol["cyl.pA"], sol.unit("cyl.pA"), sol.ledger()
+"""
+from __future__ import annotations
+
+import html
+from pathlib import Path
+
+from .core.assembly import assemble
+from .core.component import Component, ModelError
+from .cycles.cycle import Cycle
+from .io.model_yaml import YamlError, build_system, merged_model_dict
+from .io.units import to_si
+from .solve.simulate import SimulationError, Simulator, SolverOptions
+
+RUN_KEYS = {"cycle": None, "rtol": "1", "atol": "1", "steady_start": None, "chunk": None, "max_step": "s"}
+
+
+class Model:
+    """A model from YAML (or a System built in Python), its frozen DAE and a cached simulator."""
+
+    def __init__(self, system: Component, source: str = "<python>", run_settings: dict | None = None,
+                 data: dict | None = None):
+        self.system = system
+        self.source = source
+        self.run_settings = run_settings or {}
+        self.data = data or {}
+        self._dae = None
+        self._sim = None
+        self._overrides: dict[str, float] = {}
+
+    @classmethod
+    def load(cls, path, overrides: dict | None = None) -> "Model":
+        data, path = merged_model_dict(path)
+        system = build_system(data, path, overrides)
+        run = data.get("run") or {}
+        for key in run:
+            if key not in RUN_KEYS:
+                raise YamlError(f"{path}: run.{key}: unknown key; valid: {', '.join(RUN_KEYS)}")
+        if "cycle" in run:
+            run = {**run, "cycle": str((path.parent / run["cycle"]).resolve())}
+        return cls(system, str(path), run, data)
+
+    # ------------------------------------------------------------------------------ structure
+    @property
+    def name(self) -> str:
+        return self.system.name
+
+    @property
+    def dae(self):
+        if self._dae is None:
+            try:
+                self._dae = assemble(self.system, self.name)
+            except ModelError as exc:
+                raise ModelError(f"{self.source}: {exc}") from None
+            self._sim = Simulator(self._dae)
+        return self._dae
+
+    @property
+    def simulator(self) -> Simulator:
+        self.dae
+        return self._sim
+
+    def component(self, path: str) -> Component:
+        return self.system[path]
+
+    def set(self, key: str, value):
+        """Set 'comp.param' to a number (SI) or a unit string. Parameters change without a rebuild."""
+        comp_path, _, param = key.rpartition(".")
+        comp = self.system[comp_path]
+        if param in comp.params:
+            comp.set(param, value)
+            self._overrides[key] = comp.values[param]
+        elif param in comp.options:
+            comp.option_values[param] = value
+            self._dae = None  # an option changes the equations
+        else:
+            comp.set(param, value)  # raises with the nearest valid name
+
+    def get(self, key: str) -> float:
+        comp_path, _, param = key.rpartition(".")
+        return self.system[comp_path].values[param]
+
+    def check(self) -> dict:
+        dae = self.dae
+        return {**dae.report, "model": self.source,
+                "nominal_scales": {d.name: [d.nominal, d.unit] for d in dae.x + dae.z}}
+
+    # ------------------------------------------------------------------------------ simulation
+    def solver_options(self, **kw) -> SolverOptions:
+        s = self.run_settings
+        opts = SolverOptions(rtol=float(s.get("rtol", 1e-6)), atol=float(s.get("atol", 1e-6)),
+                             chunk=int(s.get("chunk", 100)),
+                             max_step=to_si(s["max_step"], "s") if "max_step" in s else 0.0)
+        for k, v in kw.items():
+            if v is not None:
+                setattr(opts, k, v)
+        return opts
+
+    def simulate(self, cycle=None, t_end=None, dt=None, steady_start=None, progress=None, **solver_kw):
+        """Run the model on a cycle (path, Cycle or None for the model's default). Returns a Solution."""
+        cycle = self.resolve_cycle(cycle)
+        dae = self.dae
+        inputs = cycle.bind(dict(zip(dae.u_names, (d.unit for d in dae.u)))) if cycle else None
+        t_end = t_end if t_end is not None else (cycle.duration if cycle else 1.0)
+        dt = dt if dt is not None else (cycle.dt if cycle else 0.01)
+        steady = self.run_settings.get("steady_start", True) if steady_start is None else steady_start
+        params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
+        sol = self.simulator.run(t_end, dt, inputs, params, bool(steady), self.solver_options(**solver_kw),
+                                 progress=progress)
+        sol.cycle = cycle
+        sol.model = self
+        return sol
+
+    def resolve_cycle(self, cycle):
+        if cycle is None and "cycle" in self.run_settings:
+            cycle = self.run_settings["cycle"]
+        if cycle is None or isinstance(cycle, Cycle):
+            return cycle
+        return Cycle.from_yaml(cycle)
+
+    def _repr_html_(self):
+        rows = "".join(
+            f"<tr><td>{html.escape(c.path)}</td><td>{type(c).__name__}</td><td>"
+            + ", ".join(f"{k}={v:.4g}" for k, v in c.values.items()) + "</td></tr>"
+            for c in self.system.children.values())
+        return f"<b>{html.escape(self.name)}</b> ({html.escape(self.source)})<table>{rows}</table>"
+
+
+def load_model(path, overrides: dict | None = None) -> Model:
+    return Model.load(path, overrides)
+
+
+__all__ = ["Model", "load_model", "SimulationError", "ModelError", "Cycle"]

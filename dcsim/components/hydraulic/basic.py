@@ -1,0 +1,82 @@
+"""Hydraulic capacitances, restrictions and boundaries.
+
+Hopsan's rule keeps the DAE index 1: every node owns a capacitance (a volume with a pressure state) or is algebraic
+with a non-vanishing conductance. Flow through a port is positive into the component.
+"""
+from __future__ import annotations
+
+from ...core.component import Component, Param
+from ...core.ports import HYDRAULIC, ROTATIONAL
+from .. import smooth
+
+
+class Volume(Component):
+    """A fixed oil volume with a pressure state: dp/dt = beta / V * sum(Q in)."""
+
+    params = {
+        "V": Param("m3", doc="oil volume", bounds=(1e-9, None)),
+        "beta": Param("Pa", doc="effective bulk modulus", bounds=(1e6, None)),
+        "p0": Param("Pa", 1e5, "initial pressure"),
+    }
+    ports_doc = {"A": "hydraulic port"}
+
+    def build(self):
+        V, beta = self.par("V"), self.par("beta")
+        p = self.state("p", "Pa", start=self.par("p0"), nominal=1e7)
+        a = self.port("A", HYDRAULIC, p=p)
+        dp = beta / V * a.Q
+        self.der(p, dp)
+        self.stored("compression", p * V / beta * dp)
+
+
+class Orifice(Component):
+    """Sharp-edged orifice Q = Cd A sqrt(2 |dp| / rho) sign(dp), regular below dp_lin (laminar core)."""
+
+    params = {
+        "A": Param("m2", doc="opening area", bounds=(0, None)),
+        "Cd": Param("1", 0.7, "discharge coefficient"),
+        "rho": Param("kg/m3", 860.0, "density"),
+        "dp_lin": Param("Pa", 0.2e5, "pressure drop below which the law turns laminar (regularisation)"),
+    }
+    ports_doc = {"A": "inlet (positive flow A -> B)", "B": "outlet"}
+
+    def build(self):
+        a, b = self.port("A", HYDRAULIC), self.port("B", HYDRAULIC)
+        dp = a.p - b.p
+        q = self.par("Cd") * self.par("A") * smooth.sqrt(2 / self.par("rho")) * smooth.reg_sqrt(dp, self.par("dp_lin"))
+        self.eq(a.Q - q, "orifice law")
+        self.eq(a.Q + b.Q, "no storage")
+        self.loss("lines", a.Q * dp)
+
+
+class PressureSource(Component):
+    """An ideal pressure source (a tank at 0 bar gauge is one): fixes the pressure at its port."""
+
+    params = {"p": Param("Pa", 0.0, "pressure")}
+    options = {}
+    ports_doc = {"A": "hydraulic port"}
+
+    def build(self):
+        a = self.port("A", HYDRAULIC, p=self.par("p"))
+        self.power_in("pressure_source", -a.p * a.Q)  # flow leaving the source carries p*Q into the system
+        self.output("Q_out", -a.Q, "m3/s")
+
+
+class Tank(PressureSource):
+    """Reservoir at ambient pressure (0 Pa gauge)."""
+
+    params = {"p": Param("Pa", 0.0, "tank pressure (gauge)")}
+
+
+class ShaftSpeed(Component):
+    """A driving shaft held at speed n (the diesel engine with its gearbox); every pump on it shares its torque."""
+
+    params = {"n": Param("rad/s", doc="shaft speed", bounds=(0, None))}
+    ports_doc = {"flange": "rotational port to the pumps"}
+
+    def build(self):
+        omega = self.par("n")
+        f = self.port("flange", ROTATIONAL, omega=omega)
+        torque = -f.M  # torque the shaft delivers to the pumps
+        self.output("M", torque, "N*m")
+        self.power_in("shaft_in", torque * omega)

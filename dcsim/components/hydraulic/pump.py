@@ -1,0 +1,75 @@
+"""Over-centre variable displacement servo pump on a shaft.
+
+Conventions: signed displacement fraction eps in [-1, 1]; the ideal flow eps * V_max * omega leaves port A and
+enters port B; dp = p_A - p_B. Pumping when eps * dp > 0, motoring when eps * dp < 0 (four quadrants with the
+shaft turning one way). Through variables are positive into the pump.
+
+Options
+- displacement: 'ideal' (eps follows the command at once) or 'first_order' (adjustment system bandwidth f_bw).
+- losses: 'none' or 'map' (measured polynomial loss map, Eq. 1-2, from the YAML file `loss_map`).
+"""
+from __future__ import annotations
+
+import math
+
+from ...core.component import Component, Option, Param
+from ...core.ports import HYDRAULIC, ROTATIONAL, SIGNAL
+from .. import smooth
+
+
+class ServoPump(Component):
+    params = {
+        "V_max": Param("m3/rad", doc="maximum displacement", bounds=(0, None)),
+        "f_bw": Param("1/s", 80.0, "displacement control bandwidth (paper: about 80 Hz with a direct-drive valve)"),
+        "eps_max": Param("1", 1.0, "displacement limit as a fraction of V_max"),
+        "T": Param("K", 313.15, "oil temperature (selects the loss map)"),
+    }
+    options = {
+        "displacement": Option("ideal", "displacement dynamics", ("ideal", "first_order")),
+        "losses": Option("none", "loss model", ("none", "map")),
+        "loss_map": Option(None, "YAML file of a fitted pump loss map (losses: map)"),
+    }
+    ports_doc = {"A": "port A (ideal flow leaves A for eps > 0)", "B": "port B", "shaft": "drive shaft",
+                 "eps_cmd": "displacement command (fraction of V_max)"}
+
+    def build(self):
+        a, b = self.port("A", HYDRAULIC), self.port("B", HYDRAULIC)
+        shaft = self.port("shaft", ROTATIONAL)
+        cmd = self.port("eps_cmd", SIGNAL)
+        V, omega = self.par("V_max"), shaft.omega
+        eps_lim = self.par("eps_max")
+        target = smooth.smooth_clip(cmd.s, -eps_lim, eps_lim, 0.01)
+        if self.opt("displacement") == "ideal":
+            eps = target
+        else:
+            eps = self.state("eps", "1", start=0.0, nominal=1.0)
+            self.der(eps, 2 * math.pi * self.par("f_bw") * (target - eps))  # first-order adjustment system
+        dp = a.p - b.p
+        q_ideal = eps * V * omega
+        q_loss, m_loss = self.loss_terms(eps, omega, dp)
+        # volumetric loss leaves the high-pressure port to the case (the charge pump makes it up)
+        w_a = smooth.smooth_step(dp, 2e5)
+        self.eq(a.Q - (-q_ideal + q_loss * w_a), "flow A")
+        self.eq(b.Q - (q_ideal + q_loss * (1 - w_a)), "flow B")
+        torque = eps * V * dp + m_loss * smooth.smooth_sign(omega, 10.0)
+        self.eq(shaft.M - torque, "torque")
+        self.output("eps", eps, "1")
+        self.output("Q_ideal", q_ideal, "m3/s")
+        self.output("Q_A_out", -a.Q, "m3/s")
+        self.output("M", torque, "N*m")
+        self.output("mode", eps * dp, "Pa")  # > 0 pumping, < 0 motoring
+        if self.opt("losses") != "none":
+            # Eq. 2, P = Q_S dp + M_S 2 pi n, where the leaked oil is throttled from the high port to the case:
+            # Q_S p_high = Q_S |dp| + Q_S p_low (the charge pump restores the low-pressure part, Eq. 12)
+            self.loss("pump", q_loss * (w_a * a.p + (1 - w_a) * b.p) + m_loss * omega)
+        self.output("Q_S", q_loss, "m3/s")
+
+    def loss_terms(self, eps, omega, dp):
+        """(volumetric loss Q_S >= 0, torque loss M_S >= 0) of the chosen loss model."""
+        if self.opt("losses") == "none":
+            return 0.0, 0.0
+        from ...losses.pump_map import PumpLossMap
+
+        loss_map = PumpLossMap.from_yaml(self.opt("loss_map")).scaled(self.value("V_max"))
+        T = self.par("T")
+        return loss_map.flow_loss(eps, omega, dp, T), loss_map.torque_loss(eps, omega, dp, T)

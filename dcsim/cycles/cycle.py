@@ -1,0 +1,65 @@
+"""A working cycle: duration, output step and the signals that drive a model's inputs."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..core.component import ModelError, nearest
+from ..io.model_yaml import load_yaml
+from ..io.units import UnitError, to_si
+from .signals import Signal, parse_signal
+
+CYCLE_KEYS = ("name", "description", "duration", "dt", "signals", "task_space", "notes")
+
+
+@dataclass
+class Cycle:
+    name: str
+    duration: float
+    dt: float
+    raw_signals: dict = field(default_factory=dict)
+    source: str = ""
+    description: str = ""
+    signals: dict = field(default_factory=dict)  # ready Signal objects (from code or task-space builders)
+    raw: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_yaml(cls, path) -> "Cycle":
+        path = Path(path)
+        data = load_yaml(path)
+        for key in data:
+            if key not in CYCLE_KEYS:
+                raise ModelError(f"{path}: unknown key '{key}'{nearest(key, CYCLE_KEYS)}; valid: {', '.join(CYCLE_KEYS)}")
+        try:
+            duration = to_si(data.get("duration", "10 s"), "s")
+            dt = to_si(data.get("dt", "10 ms"), "s")
+        except UnitError as exc:
+            raise ModelError(f"{path}: duration/dt: {exc}") from None
+        if duration <= 0 or dt <= 0 or dt > duration:
+            raise ModelError(f"{path}: need 0 < dt <= duration, got dt = {dt} s, duration = {duration} s")
+        return cls(data.get("name", path.stem), duration, dt, data.get("signals") or {}, str(path),
+                   data.get("description", ""), raw=data)
+
+    def bind(self, input_units: dict[str, str]):
+        """Signals for a model's inputs {name: SI unit} -> inputs(t) function. Unknown signal names are errors."""
+        parsed: dict[str, Signal] = dict(self.signals)
+        for name in list(self.raw_signals) + list(self.signals):
+            if name not in input_units:
+                raise ModelError(f"{self.source}: signals.{name}: the model has no input '{name}'"
+                                 f"{nearest(name, input_units)}; model inputs: {', '.join(input_units)}")
+
+        def resolve(name, where):
+            if name not in self.raw_signals and name not in parsed:
+                raise ModelError(f"{where}.derivative_of: no signal '{name}'{nearest(name, self.raw_signals)}")
+            if name not in parsed:
+                parsed[name] = parse_signal(self.raw_signals[name], input_units[name], f"{self.source}: signals.{name}",
+                                            resolve)
+            return parsed[name]
+
+        for name in self.raw_signals:
+            resolve(name, f"{self.source}: signals")
+
+        def inputs(t):
+            return {name: sig.value(t) for name, sig in parsed.items()}
+
+        return inputs

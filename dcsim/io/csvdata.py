@@ -1,0 +1,160 @@
+"""Measurement CSV files, and how well a fitted model reproduces them.
+
+File layout (what dcsim writes and reads)::
+
+    # SYNTHETIC data ...            <- leading '#' lines: free text, returned as `comments`
+    # A_K: 50.27 cm2                <- '# key: value unit' lines double as metadata, see meta_value()
+    v [m/s],F [kN],pA [bar]         <- header: comma separated 'name [unit]'; no brackets = dimensionless
+    0.01,12.5,40.2
+    ...
+
+Any unit of the right dimension is accepted (pint via dcsim.io.units), values are returned in SI. An empty cell
+is a missing value (NaN). Only the requested columns are parsed, so extra columns (even text) are allowed.
+Every problem raises DataError naming the file, the column and what was expected.
+
+fit_quality() lives here because all three loss-model fits (pump map, friction, check valve) report the same
+numbers against measured columns: R^2, RMS and the worst point with its operating values.
+"""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+from dcsim.io.units import UnitError, display_unit, offset_aware_to_si, parse_header, same_dimension, to_si
+
+
+class DataError(ValueError):
+    """Bad measurement data: the message names the file, the column and what was expected."""
+
+
+def _linear_map(unit: str, si_unit: str) -> tuple[float, float]:
+    """(scale, offset) with value_si = scale * value + offset; offsets only occur for temperatures."""
+    offset = offset_aware_to_si(0.0, unit, si_unit)
+    return offset_aware_to_si(1.0, unit, si_unit) - offset, offset
+
+
+def convert(values, unit: str, to_unit: str):
+    """Convert values (absolute, offsets included: 40 degC -> 313.15 K) from `unit` to `to_unit`."""
+    scale, offset = _linear_map(unit, to_unit)
+    return np.asarray(values, dtype=float) * scale + offset
+
+
+def _unit_hint(unit: str) -> str:
+    return " (pint reads 'Nm' as nanometre: write 'N*m')" if unit.replace(" ", "") == "Nm" else ""
+
+
+def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = None):
+    """Read a measurement CSV. Returns ({name: numpy array in SI}, comments).
+
+    required / optional: {column name: SI unit}, e.g. {'dp': 'Pa'} matches a header 'dp [bar]'. Optional columns
+    are returned only when present. Raises DataError for a missing file or column, a unit of the wrong dimension,
+    a non-numeric cell (with its line number) and NaN / empty values (with their count and first line).
+    """
+    path = Path(path)
+    optional = optional or {}
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise DataError(f"{path}: cannot read the file ({exc.strerror})") from exc
+
+    comments, n = [], 0
+    while n < len(lines) and (lines[n].lstrip().startswith("#") or not lines[n].strip()):
+        if lines[n].lstrip().startswith("#"):
+            comments.append(lines[n].lstrip()[1:].removeprefix(" "))
+        n += 1
+    if n == len(lines):
+        raise DataError(f"{path}: no header row after the comment block (expected e.g. 'dp [bar],Q [L/min]')")
+    header = [parse_header(c) for c in lines[n].split(",")]
+    names = [h[0] for h in header]
+    body = [(i + 1, line.split(",")) for i, line in enumerate(lines[n + 1:], start=n + 1) if line.strip()]
+    if not body:
+        raise DataError(f"{path}: header row but no data rows")
+    for lineno, cells in body:
+        if len(cells) != len(names):
+            raise DataError(f"{path}: line {lineno} has {len(cells)} cells, the header has {len(names)} columns")
+
+    out = {}
+    for name, si_unit in {**required, **optional}.items():
+        if name not in names:
+            if name in required:
+                raise DataError(f"{path}: missing column '{name}' (expected in {si_unit} or a compatible unit); "
+                                f"available columns: {', '.join(names)}")
+            continue
+        col = names.index(name)
+        unit = header[col][1]
+        label = f"column '{name} [{unit}]'"
+        if not same_dimension(unit, si_unit):
+            raise DataError(f"{path}: {label} has a unit that is not convertible to {si_unit}{_unit_hint(unit)}")
+        values = np.empty(len(body))
+        for row, (lineno, cells) in enumerate(body):
+            cell = cells[col].strip()
+            try:
+                values[row] = float(cell) if cell else np.nan
+            except ValueError:
+                raise DataError(f"{path}: {label}, line {lineno}: '{cell}' is not a number") from None
+        bad = np.flatnonzero(np.isnan(values))
+        if bad.size:
+            raise DataError(f"{path}: {label} has {bad.size} missing or NaN values (first at line {body[bad[0]][0]})")
+        try:
+            out[name] = convert(values, unit, si_unit)
+        except UnitError as exc:
+            raise DataError(f"{path}: {label}: {exc}") from exc
+    return out, "\n".join(comments)
+
+
+def write_csv(path, columns: dict, display_units: dict | None = None, comments: str = "") -> None:
+    """Write {name: (array in SI, SI unit)} as a measurement CSV.
+
+    display_units: {name: unit} for the file (default: dcsim's display unit of the SI unit, e.g. Pa -> bar).
+    comments: text written as the leading '#' block (one '# ' per line).
+    """
+    display_units = display_units or {}
+    names = list(columns)
+    cols, header = [], []
+    for name in names:
+        values, si_unit = columns[name]
+        unit = display_units.get(name) or display_unit(si_unit)
+        cols.append(convert(values, si_unit, unit))
+        header.append(f"{name} [{unit}]" if unit not in ("1", "-", "") else f"{name} [-]")
+    lengths = {len(c) for c in cols}
+    if len(lengths) != 1:
+        raise ValueError(f"columns of different lengths: { {n: len(c) for n, c in zip(names, cols)} }")
+    rows = [",".join(f"{v:.6g}" for v in row) for row in zip(*cols)]
+    text = "".join(f"# {line}".rstrip() + "\n" for line in comments.splitlines())
+    Path(path).write_text(text + ",".join(header) + "\n" + "\n".join(rows) + "\n")
+
+
+_META = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*:\s*(.+?)\s*$")
+
+
+def metadata(comments: str) -> dict[str, str]:
+    """'key: value' lines of a comment block, e.g. {'A_K': '50.27 cm2'} (later lines win)."""
+    return {m.group(1): m.group(2) for m in map(_META.match, comments.splitlines()) if m}
+
+
+def meta_value(comments: str, key: str, si_unit: str, path=None) -> float:
+    """A quantity from a '# key: value unit' comment line, in SI; DataError if absent or unreadable."""
+    where = f"{path}: " if path else ""
+    meta = metadata(comments)
+    if key not in meta:
+        raise DataError(f"{where}missing comment line '# {key}: <value> <unit>' (a quantity in {si_unit})")
+    try:
+        return to_si(meta[key], si_unit)
+    except UnitError as exc:
+        raise DataError(f"{where}comment line '{key}: {meta[key]}': {exc}") from exc
+
+
+def fit_quality(measured, fitted, points: dict) -> dict:
+    """R^2, RMS and worst point of a fit; `points` = {name: array} of the operating values to report (SI)."""
+    measured, fitted = np.asarray(measured, float), np.asarray(fitted, float)
+    err = fitted - measured
+    ss_tot = float(np.sum((measured - measured.mean()) ** 2))
+    i = int(np.argmax(np.abs(err)))
+    return {
+        "R2": 1.0 - float(np.sum(err ** 2)) / ss_tot if ss_tot > 0 else float("nan"),
+        "RMS": float(np.sqrt(np.mean(err ** 2))),
+        "worst": {"measured": float(measured[i]), "fitted": float(fitted[i]), "error": float(err[i]),
+                  "point": {k: float(np.broadcast_to(v, measured.shape)[i]) for k, v in points.items()}},
+    }

@@ -1,0 +1,159 @@
+"""Read a model YAML file into a component tree, with errors that name the file, the key path and the fix.
+
+    name: test_rig_dc
+    fluid: {beta: 1.4e9 Pa, rho: 860 kg/m3, T: 40 degC}
+    include: [excavator_mechanics.yaml]       # optional, merged (components, connections, design)
+    components:
+      pump: {type: ServoPump, V_max: 28 cm3/rev}
+    connections:
+      - [pump.A, cyl.A, cv_a.B]
+    design:                                   # parameters that optimisation may change, with bounds
+      acc.V0: [1 L, 40 L]
+    run: {cycle: ../cycles/test_rig_sine.yaml, rtol: 1e-6}
+
+Strings ending in .yaml/.yml/.csv are paths relative to the file that names them.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from ..components import COMPONENT_TYPES
+from ..components.fluid import Fluid
+from ..core.component import Component, ModelError, System, nearest
+from .units import UnitError, to_si
+
+MODEL_KEYS = ("name", "description", "fluid", "include", "components", "connections", "design", "run", "notes",
+              "builder")
+FLUID_KEYS = {"beta": "Pa", "rho": "kg/m3", "T": "K", "nu_40": "m2/s", "nu_100": "m2/s"}
+
+
+class YamlError(ModelError):
+    pass
+
+
+def load_yaml(path) -> dict:
+    path = Path(path)
+    if not path.exists():
+        raise YamlError(f"{path}: file not found")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise YamlError(f"{path}: not valid YAML: {exc}") from None
+    if not isinstance(data, dict):
+        raise YamlError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
+    return data
+
+
+def _resolve_paths(value, base: Path):
+    if isinstance(value, str) and value.endswith((".yaml", ".yml", ".csv")):
+        return str((base / value).resolve())
+    return value
+
+
+def parse_fluid(raw, where: str) -> Fluid:
+    if raw is None:
+        return Fluid()
+    if not isinstance(raw, dict):
+        raise YamlError(f"{where}: expected a mapping of fluid properties")
+    values = {}
+    for key, value in raw.items():
+        if key not in FLUID_KEYS:
+            raise YamlError(f"{where}.{key}: unknown fluid property{nearest(key, FLUID_KEYS)}; valid: "
+                            f"{', '.join(FLUID_KEYS)}")
+        try:
+            values[key] = to_si(value, FLUID_KEYS[key])
+        except UnitError as exc:
+            raise YamlError(f"{where}.{key}: {exc}") from None
+    return Fluid(**values)
+
+
+def merged_model_dict(path) -> tuple[dict, Path]:
+    """The model mapping with its includes merged in (included first, the file's own entries win)."""
+    path = Path(path)
+    data = load_yaml(path)
+    for key in data:
+        if key not in MODEL_KEYS:
+            raise YamlError(f"{path}: unknown top-level key '{key}'{nearest(key, MODEL_KEYS)}; valid: "
+                            f"{', '.join(MODEL_KEYS)}")
+    merged = {"components": {}, "connections": [], "design": {}}
+    for inc in data.get("include") or []:
+        sub, _ = merged_model_dict(path.parent / inc)
+        merged["components"].update(sub.get("components") or {})
+        merged["connections"] += sub.get("connections") or []
+        merged["design"].update(sub.get("design") or {})
+        for k, v in sub.items():
+            if k not in merged:
+                merged[k] = v
+    for comp_name, entry in (data.get("components") or {}).items():
+        if isinstance(entry, dict) and entry.get("type") is None and comp_name in merged["components"]:
+            merged["components"][comp_name] = {**merged["components"][comp_name], **entry}  # patch an include
+        else:
+            merged["components"][comp_name] = entry
+    merged["connections"] += data.get("connections") or []
+    merged["design"].update(data.get("design") or {})
+    for k, v in data.items():
+        if k not in ("components", "connections", "design", "include"):
+            merged[k] = v
+    merged["_base"] = str(path.parent)
+    return merged, path
+
+
+def build_system(data: dict, path: Path, overrides: dict | None = None) -> System:
+    """Components and connections of a merged model mapping -> System. overrides: {'comp.param': value}."""
+    base = Path(data["_base"])
+    fluid = parse_fluid(data.get("fluid"), f"{path}: fluid")
+    system = System(data.get("name", path.stem))
+    system.fluid = fluid
+    comps = data.get("components")
+    if not isinstance(comps, dict) or not comps:
+        raise YamlError(f"{path}: 'components' must be a non-empty mapping of name -> {{type: ..., ...}}")
+    overrides = dict(overrides or {})
+    by_comp: dict[str, dict] = {}
+    for key, value in overrides.items():
+        if key.startswith("fluid."):
+            continue
+        if "." not in key:
+            raise YamlError(f"--set {key}: expected component.parameter=value")
+        comp_name, param = key.rsplit(".", 1)
+        if comp_name not in comps:
+            raise YamlError(f"--set {key}: no component '{comp_name}' in {path}{nearest(comp_name, comps)}")
+        by_comp.setdefault(comp_name, {})[param] = value
+    fluid_over = {k.split(".", 1)[1]: v for k, v in overrides.items() if k.startswith("fluid.")}
+    if fluid_over:
+        fluid = parse_fluid({**(data.get("fluid") or {}), **fluid_over}, "--set fluid")
+        system.fluid = fluid
+    for name, entry in comps.items():
+        where = f"{path}: components.{name}"
+        if not isinstance(entry, dict) or "type" not in entry:
+            raise YamlError(f"{where}: expected a mapping with a 'type' key (one of {', '.join(COMPONENT_TYPES)})")
+        type_name = entry["type"]
+        cls = COMPONENT_TYPES.get(type_name)
+        if cls is None:
+            raise YamlError(f"{where}.type: unknown component type '{type_name}'{nearest(type_name, COMPONENT_TYPES)}")
+        values = {k: _resolve_paths(v, base) for k, v in entry.items() if k != "type"}
+        for fk, fv in fluid.defaults().items():
+            if fk in cls.params and fk not in values:
+                values[fk] = fv
+        values.update(by_comp.get(name, {}))
+        try:
+            comp = cls(name, **values)
+        except ModelError as exc:
+            raise YamlError(f"{where}: {exc}") from None
+        system.add(comp)
+    for i, conn in enumerate(data.get("connections") or []):
+        if not isinstance(conn, list) or len(conn) < 2:
+            raise YamlError(f"{path}: connections[{i}]: expected a list of at least two port names, got {conn!r}")
+        system.connect(*conn)
+    for key, bounds in (data.get("design") or {}).items():
+        comp_name, _, param = key.rpartition(".")
+        if comp_name not in system.children:
+            raise YamlError(f"{path}: design.{key}: no component '{comp_name}'{nearest(comp_name, system.children)}")
+        if not (isinstance(bounds, list) and len(bounds) == 2):
+            raise YamlError(f"{path}: design.{key}: expected [lower, upper] with units, got {bounds!r}")
+        try:
+            system.children[comp_name].mark_design(param, *bounds)
+        except ModelError as exc:
+            raise YamlError(f"{path}: design.{key}: {exc}") from None
+    return system

@@ -1,0 +1,56 @@
+"""Results on disk: timeseries.csv, summary.json and the standard plots of a run."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+
+def summary_dict(sol, model_source: str, cycle_source: str) -> dict:
+    led = sol.ledger()
+    return {
+        "model": model_source,
+        "cycle": cycle_source,
+        "t_end_s": float(sol.t[-1]),
+        "solver": {k: (float(v) if isinstance(v, (np.floating, float)) else v) for k, v in sol.solver.items()},
+        "energy_J": {
+            "shaft_in": led["in"].get("shaft_in", 0.0),
+            "inputs": led["in"],
+            "actuator_out": led["out"].get("actuator_out", 0.0),
+            "outputs": led["out"],
+            "losses": {**led["losses"], "total": led["loss_total"], "by_component": led["losses_by_component"]},
+            "stored": led["stored"],
+            "residual": led["residual"],
+            "closure_rel": led["closure_rel"],
+        },
+    }
+
+
+def write_json(path, data):
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    Path(path).write_text(json.dumps(data, indent=2, default=_jsonable))
+    return path
+
+
+def _jsonable(o):
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def write_run(sol, out_dir, model_source: str, cycle_source: str, plots=True) -> dict:
+    """Write the standard outputs of one run into out_dir; returns the summary."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    sol.to_csv(out / "timeseries.csv")
+    summary = summary_dict(sol, model_source, cycle_source)
+    write_json(out / "summary.json", summary)
+    if plots:
+        from ..plots.standard import standard_plots
+
+        summary["plots"] = [str(p) for p in standard_plots(sol, out)]
+        write_json(out / "summary.json", summary)
+    return summary

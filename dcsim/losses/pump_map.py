@@ -1,0 +1,274 @@
+"""Servo pump loss map: the paper's polynomial loss model (Eq. 1) in four quadrants, and its loss power (Eq. 2).
+
+Conventions (fixed; the pump component relies on them)
+    eps    signed displacement fraction in [-1, 1], V_i = eps * V_max (V_max in m3/rad, shown as cm3/rev)
+    omega  shaft speed [rad/s] > 0; the ideal flow eps * V_max * omega leaves port A
+    dp     p_A - p_B [Pa], signed: pumping eps*dp > 0, motoring eps*dp < 0
+    T      oil temperature [K], a constant parameter (a number, never a symbol)
+    flow_loss   -> Q_S [m3/s] >= 0, leakage out of the high-pressure side
+    torque_loss -> M_S [Nm]   >= 0, opposing rotation
+
+Normalisation (a reparametrisation of Eq. 1, for conditioning)
+    The polynomial is evaluated in e = eps, w = omega / omega_ref, p = dp / dp_ref and scaled by
+    Q_ref = V_max * omega_ref (flow) or M_ref = V_max * dp_ref (torque), so K is dimensionless and every basis
+    function is O(1) on the measured range. For the basis functions that are plain Eq. 1 monomials,
+    K_Eq1(i, j, k) = Q_ref * K(i, j, k) / (V_max^i omega_ref^j dp_ref^k)  (V_i in m3/rad, n in rad/s).
+
+Basis: which and why
+    ISO 4409 measurements exist for eps >= 0 only, pumping (dp > 0) and motoring (dp < 0). The paper extends them
+    "to the missing two quadrants symmetrically": the pump swivelled over centre is the same pump with its ports
+    swapped, Q_S(eps, w, dp) = Q_S(-eps, w, -dp). Mirroring a plain Eq. 1 polynomial in signed (eps, dp) leaves a
+    jump or kink at eps = 0 unless the polynomial happens to be even there. So every basis function here is
+    itself invariant under (e, p) -> (-e, -p) and smooth, built from three invariant pieces:
+        |e|, |p|   magnitudes (smooth_abs, widths eps_width and dp_width): the same in pumping and motoring,
+        e * p      positive when pumping, negative when motoring.
+    With E_i(e) = e^i for even i and e^(i-1)|e| for odd i (P_k(p) likewise), index (i, j, k) is
+        mode-independent  E_i(e) w^j P_k(p)               if i = 0 or k = 0 or i + k even,
+        mode-dependent    e p E_(i-1)(e) w^j P_(k-1)(p)   if i, k >= 1 and i + k odd.
+    In the pumping quadrant every basis function equals the Eq. 1 monomial eps^i w^j dp^k (up to the smoothing
+    widths), so K is the paper's coefficient matrix there; the motoring quadrant uses the same K with the sign of
+    the mode-dependent terms reversed. The split follows the physics of the dominant losses, which are
+    magnitudes of low order: gap leakage ~ |dp| (0,0,1), compressibility ~ |eps| omega |dp| (1,1,1), Coulomb
+    torque ~ (c + |eps|) |dp| (0,0,1) + (1,0,1), viscous torque ~ omega (0,1,0). Pumping/motoring differences
+    enter from third order on (e.g. eps dp |dp| at (1,j,2)) and vanish at eps = 0 and dp = 0, as continuity
+    demands. Terms with i + k even and both even are exact polynomials; all others are C-infinity through the
+    smooth magnitudes. The symmetry holds exactly (bit for bit) by construction; no data are mirrored.
+    The model values are finally passed through smooth_pos(., floor) so that a loss is never negative (the
+    polynomial can dip a little below zero near dp = 0); the floor widths are ~1e-3 of Q_ref and M_ref.
+
+Temperature: one K per measured temperature, linearly interpolated in T and clipped outside the range.
+
+Scaling to another size (scaled()): the idea of geometric similarity with the linear scale
+lambda = (V_new / V_ref)^(1/3) is Ivantysyn & Ivantysynova's (Hydrostatic Pumps and Motors, scaling laws); the
+exponents below are this module's assumption, not theirs:
+    speed range omega_ref ~ 1/lambda  (same sliding / circumferential speeds),  pressures unchanged;
+    torque losses M_S ~ lambda^3      (forces ~ p * area ~ lambda^2 times lever arm ~ lambda, like the ideal torque,
+                                        so the hydro-mechanical efficiency is kept);
+    flow losses Q_S ~ lambda^1        (gap leakage ~ b h^3 dp / (mu l) with b/l fixed and gap heights growing
+                                        slower than the size, h ~ lambda^(1/3): larger units leak relatively less,
+                                        volumetric loss / ideal flow ~ 1/lambda at corresponding speeds).
+    Each loss is the reference map's loss at the corresponding operating point (same eps and dp, omega / lambda).
+"""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from dcsim.components.smooth import smooth_abs, smooth_pos, sqrt
+from dcsim.io.csvdata import DataError, convert, fit_quality
+from dcsim.io.units import to_si
+
+EPS_WIDTH = 0.01  # smoothing of |eps| (1 % of full displacement), far below the smallest measured setting
+DP_WIDTH = 1e5  # Pa, smoothing of |dp| (1 bar)
+FLOOR = 1e-3  # floor widths relative to Q_ref and M_ref
+
+
+def _mode_dependent(i: int, k: int) -> bool:
+    return i >= 1 and k >= 1 and (i + k) % 2 == 1
+
+
+def _even_powers(x, ax, n):
+    """[X_0..X_n] with X_m = x^m (m even) or x^(m-1)|x| (m odd): even functions of x, C-infinity."""
+    out, xx = [1.0], 1.0
+    for m in range(1, n + 1):
+        out.append(xx * ax if m % 2 else xx * x * x)
+        if m % 2 == 0:
+            xx = xx * x * x
+    return out
+
+
+@dataclasses.dataclass
+class PumpLossMap:
+    """Four-quadrant Eq. 1 loss map of a variable displacement pump (see module docstring)."""
+
+    V_max: float  # m3/rad
+    omega_ref: float  # rad/s
+    dp_ref: float  # Pa
+    temperatures: np.ndarray  # K, increasing
+    K_Q: np.ndarray  # (n_T, q+1, r+1, s+1), dimensionless
+    K_M: np.ndarray  # (n_T, q+1, r+1, s+1), dimensionless
+    eps_width: float = EPS_WIDTH
+    dp_width: float = DP_WIDTH
+    floor_Q: float | None = None  # m3/s, default FLOOR * Q_ref
+    floor_M: float | None = None  # Nm, default FLOOR * M_ref
+    source: str = ""
+
+    def __post_init__(self):
+        self.temperatures = np.atleast_1d(np.asarray(self.temperatures, float))
+        self.K_Q, self.K_M = (np.asarray(K, float).reshape((len(self.temperatures),) + np.shape(K)[-3:])
+                              for K in (self.K_Q, self.K_M))
+        if self.K_Q.shape != self.K_M.shape:
+            raise ValueError(f"K_Q {self.K_Q.shape} and K_M {self.K_M.shape} must have the same shape")
+        if np.any(np.diff(self.temperatures) <= 0):
+            raise ValueError("temperatures must be strictly increasing")
+        self.floor_Q = FLOOR * self.Q_ref if self.floor_Q is None else self.floor_Q
+        self.floor_M = FLOOR * self.M_ref if self.floor_M is None else self.floor_M
+
+    @property
+    def orders(self) -> tuple[int, int, int]:
+        q, r, s = (n - 1 for n in self.K_Q.shape[1:])
+        return q, r, s
+
+    @property
+    def Q_ref(self) -> float:
+        return self.V_max * self.omega_ref
+
+    @property
+    def M_ref(self) -> float:
+        return self.V_max * self.dp_ref
+
+    def basis(self, eps, omega, dp) -> list:
+        """Basis functions in K.ravel() order (numpy arrays or CasADi expressions)."""
+        q, r, s = self.orders
+        e, w, p = eps, omega / self.omega_ref, dp / self.dp_ref
+        E = _even_powers(e, smooth_abs(e, self.eps_width), q)
+        P = _even_powers(p, smooth_abs(p, self.dp_width / self.dp_ref), s)
+        W = [w ** j for j in range(r + 1)]
+        return [(e * p * E[i - 1] * P[k - 1] if _mode_dependent(i, k) else E[i] * P[k]) * W[j]
+                for i in range(q + 1) for j in range(r + 1) for k in range(s + 1)]
+
+    def design_matrix(self, eps, omega, dp) -> np.ndarray:
+        """(n_points, n_coefficients) numpy matrix of the basis: normalised polynomial = A @ K.ravel()."""
+        shape = np.broadcast(eps, omega, dp).shape
+        return np.stack([np.broadcast_to(b, shape) for b in self.basis(eps, omega, dp)], axis=-1)
+
+    def coefficients(self, K: np.ndarray, T):
+        """K linearly interpolated at T (clipped to the measured range); flat, shape (..., n_coefficients)."""
+        flat = K.reshape(len(self.temperatures), -1)
+        if len(self.temperatures) == 1:
+            return flat[0]
+        hats = np.eye(len(self.temperatures))  # interpolating the identity gives the weights, clipping included
+        weights = np.stack([np.interp(T, self.temperatures, h) for h in hats], axis=-1)
+        return weights @ flat
+
+    def _evaluate(self, K, ref, floor, eps, omega, dp, T):
+        c = self.coefficients(K, T)
+        c = [float(x) for x in c] if c.ndim == 1 else list(c.T)  # plain floats keep CasADi expressions clean
+        poly = sum(cn * b for cn, b in zip(c, self.basis(eps, omega, dp)))  # Eq. 1
+        return smooth_pos(ref * poly, floor)
+
+    def flow_loss(self, eps, omega, dp, T):
+        """Volumetric loss Q_S [m3/s] >= 0 (Eq. 1)."""
+        return self._evaluate(self.K_Q, self.Q_ref, self.floor_Q, eps, omega, dp, T)
+
+    def torque_loss(self, eps, omega, dp, T):
+        """Torque loss M_S [Nm] >= 0 opposing rotation (Eq. 1)."""
+        return self._evaluate(self.K_M, self.M_ref, self.floor_M, eps, omega, dp, T)
+
+    def loss_power(self, eps, omega, dp, T):
+        """Eq. 2 at an operating point [W]."""
+        return loss_power(self.flow_loss(eps, omega, dp, T), self.torque_loss(eps, omega, dp, T), dp, omega)
+
+    def scaled(self, V_max_new: float) -> "PumpLossMap":
+        """The map of a geometrically similar pump of displacement V_max_new [m3/rad] (module docstring)."""
+        lam = (V_max_new / self.V_max) ** (1.0 / 3.0)
+        # Q_ref scales with lambda^3 / lambda = lambda^2 and Q_S with lambda: K_Q / lambda; M_ref and M_S ~ lambda^3
+        return dataclasses.replace(
+            self, V_max=V_max_new, omega_ref=self.omega_ref / lam, K_Q=self.K_Q / lam, K_M=self.K_M.copy(),
+            floor_Q=self.floor_Q * lam, floor_M=self.floor_M * lam ** 3,
+            source=f"{self.source} | scaled by lambda = {lam:.4g} (Q_S ~ lambda, M_S ~ lambda^3, omega ~ 1/lambda)")
+
+    def to_yaml(self, path, comment: str = "") -> None:
+        q, r, s = self.orders
+        doc = {
+            "model": "pump loss map, Eq. 1 of Rahmfeld & Ivantysynova, symmetric four-quadrant basis "
+                     "(dcsim.losses.pump_map); K is dimensionless, normalised by Q_ref = V_max*omega_ref and "
+                     "M_ref = V_max*dp_ref",
+            "source": self.source,
+            "V_max": _q(self.V_max, "m3/rad", "cm3/rev"),
+            "omega_ref": _q(self.omega_ref, "rad/s", "rpm"),
+            "dp_ref": _q(self.dp_ref, "Pa", "bar"),
+            "orders": {"q": q, "r": r, "s": s},
+            "eps_width": float(self.eps_width),
+            "dp_width": _q(self.dp_width, "Pa", "bar"),
+            "floor_Q": _q(self.floor_Q, "m3/s", "L/min"),
+            "floor_M": _q(self.floor_M, "N*m", "N*m"),
+            "temperatures": [_q(T, "K", "degC") for T in self.temperatures],
+            "K_Q": _round(self.K_Q).tolist(),
+            "K_M": _round(self.K_M).tolist(),
+        }
+        _write_yaml(path, doc, comment)
+
+    @classmethod
+    def from_yaml(cls, path) -> "PumpLossMap":
+        d = yaml.safe_load(Path(path).read_text())
+        return cls(V_max=to_si(d["V_max"], "m3/rad"), omega_ref=to_si(d["omega_ref"], "rad/s"),
+                   dp_ref=to_si(d["dp_ref"], "Pa"), temperatures=[to_si(T, "K") for T in d["temperatures"]],
+                   K_Q=np.array(d["K_Q"], float), K_M=np.array(d["K_M"], float),
+                   eps_width=float(d.get("eps_width", EPS_WIDTH)), dp_width=to_si(d.get("dp_width", DP_WIDTH), "Pa"),
+                   floor_Q=to_si(d["floor_Q"], "m3/s") if "floor_Q" in d else None,
+                   floor_M=to_si(d["floor_M"], "N*m") if "floor_M" in d else None,
+                   source=str(d.get("source", "")))
+
+
+def loss_power(Q_S, M_S, dp, omega, dp_width: float = 1e3):
+    """Eq. 2, P = Q_S |dp| + M_S omega [W]; |dp| regularised as sqrt(dp^2 + dp_width^2) (error < 0.01 bar)."""
+    return Q_S * sqrt(dp * dp + dp_width * dp_width) + M_S * omega
+
+
+def _q(value: float, si_unit: str, unit: str) -> str:
+    return f"{float(convert(value, si_unit, unit)):.10g} {unit}"
+
+
+def _round(a: np.ndarray) -> np.ndarray:
+    return np.vectorize(lambda x: float(f"{x:.10g}"))(a) if a.size else a
+
+
+def _write_yaml(path, doc: dict, comment: str) -> None:
+    head = "".join(f"# {line}".rstrip() + "\n" for line in comment.splitlines())
+    Path(path).write_text(head + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=120))
+
+
+def _group_temperatures(T, temperatures):
+    """Nominal temperatures [K] and the index of the nominal temperature of each point."""
+    T = np.asarray(T, float)
+    nominal = np.unique(np.round(T, 1)) if temperatures is None else np.sort(np.asarray(temperatures, float))
+    idx = np.argmin(np.abs(T[:, None] - nominal[None, :]), axis=1)
+    far = np.abs(T - nominal[idx]) > 5.0
+    if np.any(far):
+        raise DataError(f"{far.sum()} points are more than 5 K from every nominal temperature "
+                        f"{[round(t - 273.15, 2) for t in nominal]} degC (first: {T[far][0] - 273.15:.2f} degC)")
+    return nominal, idx
+
+
+def fit_pump_map(eps, omega, dp, T, Q_S_meas, M_S_meas, orders=(3, 2, 2), temperatures=None,
+                 omega_ref=None, dp_ref=None, V_max=1.0, eps_width=EPS_WIDTH, dp_width=DP_WIDTH, source=""):
+    """Least-squares fit of the Eq. 1 map, one K per temperature (numpy lstsq). All inputs SI arrays.
+
+    V_max [m3/rad] only scales the normalisation (Q_ref, M_ref); omega_ref and dp_ref default to the largest
+    measured speed and |dp|; temperatures [K] default to the distinct measured ones (rounded to 0.1 K).
+    Returns (PumpLossMap, report); report = {n_points, n_params, R2, RMS, worst} with entries per 'Q_S' / 'M_S'.
+    """
+    eps, omega, dp, T, Q, M = np.broadcast_arrays(*(np.asarray(x, float) for x in
+                                                    (eps, omega, dp, T, Q_S_meas, M_S_meas)))
+    nominal, group = _group_temperatures(T, temperatures)
+    shape = tuple(n + 1 for n in orders)
+    n_coef = int(np.prod(shape))
+    lmap = PumpLossMap(V_max=V_max, omega_ref=omega_ref or float(np.max(omega)),
+                       dp_ref=dp_ref or float(np.max(np.abs(dp))), temperatures=nominal,
+                       K_Q=np.zeros((len(nominal),) + shape), K_M=np.zeros((len(nominal),) + shape),
+                       eps_width=eps_width, dp_width=dp_width, source=source)
+    A = lmap.design_matrix(eps, omega, dp)
+    for m, T_m in enumerate(nominal):
+        sel = group == m
+        where = f"at T = {T_m - 273.15:.1f} degC"
+        if sel.sum() < n_coef:
+            raise DataError(f"{where}: {sel.sum()} points for {n_coef} coefficients of orders (q, r, s) = "
+                            f"{tuple(orders)}; lower the orders or add measurements")
+        for K, y, ref in ((lmap.K_Q, Q, lmap.Q_ref), (lmap.K_M, M, lmap.M_ref)):
+            coef, _, rank, _ = np.linalg.lstsq(A[sel], y[sel] / ref, rcond=None)
+            if rank < n_coef:
+                raise DataError(f"{where}: the data determine only {rank} of {n_coef} coefficients; orders "
+                                f"(q, r, s) = {tuple(orders)} need more than q distinct displacements, r speeds "
+                                f"and s pressure levels")
+            K[m] = coef.reshape(shape)
+    points = {"eps": eps, "omega": omega, "dp": dp, "T": T}
+    stats = {"Q_S": fit_quality(Q, lmap.flow_loss(eps, omega, dp, T), points),
+             "M_S": fit_quality(M, lmap.torque_loss(eps, omega, dp, T), points)}
+    report = {"model": "pump loss map (Eq. 1)", "n_points": int(eps.size), "n_params": 2 * n_coef * len(nominal),
+              **{key: {q: st[key] for q, st in stats.items()} for key in ("R2", "RMS", "worst")},
+              "units": {"Q_S": "m3/s", "M_S": "N*m", "eps": "1", "omega": "rad/s", "dp": "Pa", "T": "K"}}
+    return lmap, report

@@ -1,0 +1,145 @@
+"""Task-space working cycles: a tool-point path, a redundancy rule and numeric inverse kinematics.
+
+The reference cycle of the paper lifts the shovel vertically by 7 m in 10 s. The path is a vertical line with a
+smooth trapezoidal speed profile: raised-cosine speed ramps (acceleration continuous and zero at both ends) around a
+constant-speed section, which is how an operator lifts (ramp the lever, hold it, ramp it back). A minimum-jerk
+quintic is available too; it needs a 50 % higher peak speed (1.875 h/T against h/(T - ramp)), which sizes the pumps.
+
+Inverse kinematics is Newton's method on the PlanarChain functions, warm-started along the path. The chain has more
+joints than the two tool-point coordinates; a RedundancyRule closes the system with one angle equation per extra
+joint: some joints hold their start angle, and one body may keep its absolute (world) angle.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as cs
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TaskPath:
+    """Tool point samples on a time grid: position, velocity, acceleration (N, 2) [m, m/s, m/s2]."""
+    t: np.ndarray
+    xy: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+
+
+def smooth_step(t, duration: float, profile: str = "raised_cosine", ramp: float = 2.0):
+    """Normalised position s(t) in [0, 1] with its first and second time derivatives, for 0 <= t <= duration.
+
+    'raised_cosine': speed rises as (1 - cos(pi t / ramp)) / 2 for `ramp` seconds, holds, and falls symmetrically;
+    'min_jerk': s = 10 u^3 - 15 u^4 + 6 u^5 with u = t / duration. Outside [0, duration] s is held at 0 or 1.
+    """
+    t = np.clip(np.asarray(t, dtype=float), 0.0, duration)
+    if profile == "min_jerk":
+        u = t / duration
+        return (10 * u**3 - 15 * u**4 + 6 * u**5, (30 * u**2 - 60 * u**3 + 30 * u**4) / duration,
+                (60 * u - 180 * u**2 + 120 * u**3) / duration**2)
+    if profile != "raised_cosine":
+        raise ValueError(f"unknown profile '{profile}', expected 'raised_cosine' or 'min_jerk'")
+    if not 0 < ramp <= duration / 2:
+        raise ValueError(f"ramp {ramp} s must be in (0, duration/2 = {duration / 2}] s")
+    vmax = 1.0 / (duration - ramp)  # area under the speed curve is 1
+    w = np.pi / ramp
+    up, down = t < ramp, t > duration - ramp
+    tr = np.where(up, t, np.where(down, duration - t, ramp))  # time into the nearer ramp
+    s_ramp = vmax / 2 * (tr - np.sin(w * tr) / w)
+    v = np.where(up | down, vmax / 2 * (1 - np.cos(w * tr)), vmax)
+    a = np.where(up, vmax / 2 * w * np.sin(w * tr), np.where(down, -vmax / 2 * w * np.sin(w * tr), 0.0))
+    s = np.where(up, s_ramp, np.where(down, 1.0 - s_ramp, vmax * ramp / 2 + vmax * (t - ramp)))
+    return s, v, a
+
+
+def lift_path(t, start_xy, height: float = 7.0, duration: float = 10.0, profile: str = "raised_cosine",
+              ramp: float = 2.0) -> TaskPath:
+    """Vertical lift of the tool point from start_xy by `height` [m] in `duration` [s] on the time grid t [s]."""
+    t = np.asarray(t, dtype=float)
+    s, sd, sdd = smooth_step(t, duration, profile, ramp)
+    up = np.array([0.0, height])
+    return TaskPath(t, np.asarray(start_xy, dtype=float) + s[:, None] * up, sd[:, None] * up, sdd[:, None] * up)
+
+
+@dataclass(frozen=True)
+class RedundancyRule:
+    """Extra equations that make the IK square: `held_joints` keep their start angle (joint names); `level_body`
+    (a link name, or None) keeps its start absolute angle, e.g. the shovel stays level."""
+    held_joints: tuple[str, ...]
+    level_body: str | None = None
+
+
+# Reference lift: the shovel stays level, the intermediate (adjusting) boom and the clam are held; boom, stick and
+# tool cylinders move. This is how the operator of an adjustable boom works: set the adjusting boom once for the
+# job, then lift with boom and stick like a two-piece boom while the bucket cylinder keeps the load level.
+LEVEL_SHOVEL = RedundancyRule(held_joints=("intermediate_boom", "clam"), level_body="shovel")
+
+
+def _ik_functions(chain, joint_names, rule: RedundancyRule, q0):
+    """CasADi functions of the residual r(q, p) = 0 and its Jacobian; r has n rows for the n joints."""
+    n = chain.n
+    held = [joint_names.index(j) for j in rule.held_joints]
+    q, p, qd = cs.SX.sym("q", n), cs.SX.sym("p", 2), cs.SX.sym("qd", n)
+    rows = [chain.tool_point(q) - p] + [q[j] - q0[j] for j in held]
+    if rule.level_body is not None:
+        b = joint_names.index(rule.level_body) + 1  # link k is body k+1
+        theta = chain.body_frames(q)[0]
+        rows.append(theta[b] - float(chain.body_frames(q0)[0][b]))
+    r = cs.vertcat(*rows)
+    if r.shape[0] != n:
+        raise ValueError(f"redundancy rule gives {r.shape[0]} equations for {n} joints: hold {n - r.shape[0]:+d} "
+                         "joint(s) more")
+    J = cs.jacobian(r, q)
+    Jdot_qd = cs.jacobian(J @ qd, q) @ qd
+    return cs.Function("ik_r", [q, p], [r]), cs.Function("ik_J", [q], [J]), cs.Function("ik_Jd", [q, qd], [Jdot_qd])
+
+
+def inverse_kinematics(mech, t, xy_path, rule: RedundancyRule = LEVEL_SHOVEL, q0=None, tol: float = 1e-10,
+                       max_iter: int = 30) -> dict:
+    """Joint and cylinder motion that moves the tool point along xy_path.
+
+    mech: ExcavatorMechanics (chain, joint_names, start_pose, cylinder_strokes). xy_path: a TaskPath (its velocity
+    and acceleration are used exactly) or an (N, 2) array (differentiated numerically). q0 defaults to
+    mech.start_pose; it is the Newton start at t[0] and fixes the held angles. Returns arrays over the grid:
+    t, q, qd, qdd (N, n) [rad, rad/s, rad/s2]; L, x, xd (N, n_act) [m, m, m/s] with x the cylinder stroke and
+    xd = L_q qd; tool_xy (N, 2) from forward kinematics; fk_error [m], the largest path deviation.
+    """
+    chain = mech.chain
+    t = np.asarray(t, dtype=float)
+    if isinstance(xy_path, TaskPath):
+        xy, v, a = xy_path.xy, xy_path.v, xy_path.a
+    else:
+        xy = np.asarray(xy_path, dtype=float)
+        v = np.gradient(xy, t, axis=0)
+        a = np.gradient(v, t, axis=0)
+    q0 = np.asarray(mech.start_pose if q0 is None else q0, dtype=float)
+    fr, fJ, fJd = _ik_functions(chain, list(mech.joint_names), rule, q0)
+    n, N = chain.n, len(t)
+    Q, Qd, Qdd = np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, n))
+    rhs = lambda w: np.concatenate([w, np.zeros(n - 2)])  # noqa: E731  # velocity-level right-hand side
+    q = q0.copy()
+    for k in range(N):
+        if k:
+            q = Q[k - 1] + Qd[k - 1] * (t[k] - t[k - 1])  # first-order predictor
+        for _ in range(max_iter):
+            r = np.array(fr(q, xy[k])).ravel()
+            if np.max(np.abs(r)) < tol:
+                break
+            q = q - np.linalg.solve(np.array(fJ(q)), r)
+        else:
+            raise RuntimeError(f"inverse kinematics did not converge at t = {t[k]:.3f} s (|r| = {np.max(np.abs(r)):.2e});"
+                               " the path may leave the workspace")
+        J = np.array(fJ(q))
+        Q[k], Qd[k] = q, np.linalg.solve(J, rhs(v[k]))
+        Qdd[k] = np.linalg.solve(J, rhs(a[k]) - np.array(fJd(q, Qd[k])).ravel())
+    L = np.array([chain.actuator_lengths(qk) for qk in Q])
+    xd = np.array([chain.actuator_velocities(qk, qdk) for qk, qdk in zip(Q, Qd)])
+    tool = np.array([chain.tool_point(qk) for qk in Q])
+    return {"t": t, "q": Q, "qd": Qd, "qdd": Qdd, "L": L, "x": L - mech.retracted_lengths, "xd": xd,
+            "tool_xy": tool, "fk_error": float(np.max(np.linalg.norm(tool - xy, axis=1)))}
+
+
+def drive_forces(mech, ik: dict) -> np.ndarray:
+    """Actuator forces (N, n_act) [N] along an IK result by inverse dynamics (left/right pairs share equally)."""
+    ch = mech.chain
+    return np.array([ch.inverse_dynamics_forces(q, qd, qdd) for q, qd, qdd in zip(ik["q"], ik["qd"], ik["qdd"])])

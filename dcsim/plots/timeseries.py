@@ -1,0 +1,36 @@
+"""Time plots in display units (bar, L/min, kW), one axis per unit."""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from ..io.units import to_display  # noqa: E402
+
+
+def plot_signals(sol, names, path=None, title=None, ax=None):
+    names = [names] if isinstance(names, str) else list(names)
+    groups: dict[str, list] = {}
+    for n in names:
+        v, u = to_display(sol[n], sol.unit(n))
+        groups.setdefault(u, []).append((n, v))
+    if ax is None:
+        fig, axes = plt.subplots(len(groups), 1, sharex=True, figsize=(8, 2.2 * len(groups) + 0.6), squeeze=False)
+        axes = axes[:, 0]
+    else:
+        fig, axes = ax.figure, [ax] * len(groups)
+    for a, (unit, series) in zip(axes, groups.items()):
+        for n, v in series:
+            a.plot(sol.t, v, label=n)
+        a.set_ylabel(f"[{unit}]")
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7, loc="best")
+    axes[-1].set_xlabel("time [s]")
+    if title:
+        axes[0].set_title(title)
+    fig.tight_layout()
+    if path:
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+    return fig

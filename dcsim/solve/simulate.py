@@ -1,0 +1,229 @@
+"""IDAS simulation of a frozen DAE.
+
+- Consistent initial conditions are computed here at t0 from the real inputs (CasADi's own calc_ic ignores u).
+- An optional steady-state start solves x' = 0 for the states declared 'free' (pressures, velocities), keeping the
+  'fixed' ones (positions) at their start values.
+- The run is integrated in chunks by one cached integrator (time enters through the t_offset parameter), so a long
+  run shows progress, a failure keeps everything computed before it, and parameter changes never rebuild.
+- Absolute tolerances are per variable through the nominal scaling: atol acts on x / x_nominal.
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+
+import casadi as cs
+import numpy as np
+
+from ..core.assembly import DAE
+from .solution import Solution
+
+
+class SimulationError(RuntimeError):
+    """The solver failed. Holds the partial Solution (`partial`) up to the last good time."""
+
+    def __init__(self, message, partial: Solution | None = None):
+        super().__init__(message)
+        self.partial = partial
+
+
+@dataclass
+class SolverOptions:
+    rtol: float = 1e-6
+    atol: float = 1e-6  # on the scaled variables: atol * nominal in SI
+    max_step: float = 0.0  # 0: IDAS chooses
+    chunk: int = 100  # output points per integrator call
+    max_num_steps: int = 50000
+
+    def key(self):
+        return (self.rtol, self.atol, self.max_step, self.max_num_steps)
+
+
+class Simulator:
+    """Owns the cached CasADi functions of one DAE: integrators by (chunk grid, options), IC solvers."""
+
+    def __init__(self, dae: DAE):
+        self.dae = dae
+        self._integrators: dict = {}
+        self._ic = None
+        self._steady = None
+        self._out_maps: dict = {}
+
+    # ------------------------------------------------------------------------------- functions
+    def integrator(self, dt: float, n: int, opts: SolverOptions) -> cs.Function:
+        key = (round(dt, 12), n, opts.key())
+        if key not in self._integrators:
+            s = self.dae.sym
+            dae = {"t": s["t"], "x": s["xs"], "z": s["zs"], "u": s["u2"], "p": s["p"], "ode": s["ode"],
+                   "alg": s["alg"], "quad": s["quad"]}
+            o = {"abstol": opts.atol, "reltol": opts.rtol, "calc_ic": False, "max_num_steps": opts.max_num_steps,
+                 "quad_err_con": False}
+            if opts.max_step > 0:
+                o["max_step_size"] = opts.max_step
+            grid = dt * np.arange(1, n + 1)
+            self._integrators[key] = cs.integrator("F", "idas", dae, 0.0, grid, o)
+        return self._integrators[key]
+
+    def _ic_solver(self):
+        if self._ic is None:
+            s = self.dae.sym
+            params = cs.vertcat(s["t"], s["xs"], s["u2"], s["p"])
+            self._ic = cs.rootfinder("ic", "newton", {"x": s["zs"], "p": params, "g": s["alg"]},
+                                     {"abstol": 1e-10, "max_iter": 100, "error_on_fail": False})
+            self._ic_ls = _least_squares_solver(s["zs"], params, s["alg"])
+        return self._ic
+
+    def _steady_solver(self, free_mask):
+        key = tuple(free_mask)
+        if self._steady is None or self._steady[0] != key:
+            s = self.dae.sym
+            free = [i for i, f in enumerate(free_mask) if f]
+            fixed = [i for i, f in enumerate(free_mask) if not f]
+            xf = cs.SX.sym("xf", len(free))
+            xx = cs.SX.sym("xx", len(fixed))
+            xs_full = [None] * len(free_mask)
+            for k, i in enumerate(free):
+                xs_full[i] = xf[k]
+            for k, i in enumerate(fixed):
+                xs_full[i] = xx[k]
+            ode, alg = cs.substitute([s["ode"], s["alg"]], [s["xs"]], [cs.vertcat(*xs_full)])
+            unknowns = cs.vertcat(xf, s["zs"])
+            params = cs.vertcat(s["t"], xx, s["u2"], s["p"])
+            res = cs.vertcat(ode[free], alg)
+            self._steady = (key, _least_squares_solver(unknowns, params, res), free, fixed)
+        return self._steady[1:]
+
+    def out_map(self, n: int) -> cs.Function:
+        if n not in self._out_maps:
+            self._out_maps[n] = self.dae.out_fun.map(n)
+        return self._out_maps[n]
+
+    # ------------------------------------------------------------------------------- initial conditions
+    def initial_state(self, p: np.ndarray, t0: float, u0: np.ndarray, steady: bool, x0: dict | None = None):
+        dae = self.dae
+        x_si = np.array(dae.start_fun(p)).ravel()
+        for name, value in (x0 or {}).items():
+            x_si[dae.x_names.index(name)] = value
+        xs = x_si / dae.x_nom
+        zs_guess = np.array([d.start for d in dae.z], dtype=float) / dae.z_nom
+        if steady:
+            mask = [d.steady == "free" for d in dae.x]
+            solver, free, fixed = self._steady_solver(mask)
+            guess = np.concatenate([xs[free], zs_guess])
+            sol = solver(x0=guess, p=np.concatenate([[t0], xs[fixed], u0, p]))
+            v = np.array(sol["x"]).ravel()
+            xs[free] = v[: len(free)]
+            zs_guess = v[len(free):]
+        zs = self.consistent_algebraics(t0, xs, zs_guess, u0, p)
+        return xs, zs
+
+    def consistent_algebraics(self, t0, xs, zs_guess, u0, p):
+        ic = self._ic_solver()
+        params = np.concatenate([[t0], xs, u0, p])
+        zs = np.array(ic(zs_guess, params)).ravel()
+        res = np.array(self.dae.dae_fun(t0, xs, zs, u0, p)[1]).ravel()
+        if not np.all(np.isfinite(res)) or np.max(np.abs(res), initial=0) > 1e-6:
+            # Newton from a poor guess can fail near a valve's switching point: fall back to a damped solver
+            zs = np.array(self._ic_ls(x0=zs_guess, p=params)["x"]).ravel()
+            res = np.array(self.dae.dae_fun(t0, xs, zs, u0, p)[1]).ravel()
+        if not np.all(np.isfinite(res)) or np.max(np.abs(res), initial=0) > 1e-5:
+            worst = int(np.nanargmax(np.abs(res)))
+            raise SimulationError(
+                f"no consistent initial condition at t = {t0} s: algebraic residual {np.abs(res[worst]):.3g} in "
+                f"equation {worst} (unknowns near it: {self._near_unknowns(worst)})")
+        return zs
+
+    def _near_unknowns(self, row):
+        sp = cs.jacobian_sparsity(self.dae.sym["alg"][row], self.dae.sym["zs"])
+        return [self.dae.z_names[c] for c in sp.get_col()][:6]
+
+    # ------------------------------------------------------------------------------- run
+    def run(self, t_end: float, dt: float, inputs=None, params: dict | None = None, steady_start=False,
+            options: SolverOptions | None = None, x0: dict | None = None, progress=None, t0: float = 0.0) -> Solution:
+        """Integrate from t0 to t_end, output every dt. `inputs(t_grid) -> {input name: values}` (SI)."""
+        dae = self.dae
+        opts = options or SolverOptions()
+        p = dae.p_values(params)
+        n_total = int(round((t_end - t0) / dt))
+        if n_total < 1:
+            raise ValueError(f"t_end {t_end} must exceed t0 {t0} by at least one output step {dt}")
+        grid = t0 + dt * np.arange(n_total + 1)
+        u_pl = self._input_segments(grid, inputs)
+        wall0 = _time.perf_counter()
+        xs, zs = self.initial_state(p, t0, u_pl[:, 0], steady_start, x0)
+        X, Z = [xs], [zs]
+        n_quad = dae.dae_fun.size1_out(2)
+        Q = [np.zeros(n_quad)]
+        U = [u_pl[:, 0]]
+        steps = 0
+        k = 0
+        F = None
+        try:
+            while k < n_total:
+                n = min(opts.chunk, n_total - k)
+                F = self.integrator(dt, n, opts)
+                p_chunk = p.copy()
+                p_chunk[-1] = grid[k]
+                res = F(x0=X[-1], z0=Z[-1], p=p_chunk, u=u_pl[:, k:k + n])
+                xf, zf, qf = (np.array(res[key]) for key in ("xf", "zf", "qf"))
+                if not (np.all(np.isfinite(xf)) and np.all(np.isfinite(zf))):
+                    raise RuntimeError("non-finite values in the solution")
+                X += list(xf.T)
+                Z += list(zf.T)
+                Q += list(qf.T + Q[-1])
+                U += list(u_pl[:, k:k + n].T)
+                steps += int(F.stats().get("nsteps", 0))
+                k += n
+                if progress:
+                    progress(grid[k], t_end)
+        except RuntimeError as exc:
+            partial = self._solution(grid[: k + 1], X, Z, Q, U, p, opts, steps, _time.perf_counter() - wall0)
+            raise SimulationError(self._explain_failure(exc, grid[k], X[-1], Z[-1], u_pl[:, k], p),
+                                  partial) from None
+        return self._solution(grid, X, Z, Q, U, p, opts, steps, _time.perf_counter() - wall0)
+
+    def _input_segments(self, grid, inputs) -> np.ndarray:
+        """(2 n_u, N): per interval the offset and slope of the piecewise-linear input through the grid values."""
+        dae = self.dae
+        values = inputs(grid) if inputs is not None else {}
+        unknown = set(values) - set(dae.u_names)
+        if unknown:
+            raise ValueError(f"the cycle drives signals the model does not have: {sorted(unknown)}; model inputs: "
+                             f"{dae.u_names}")
+        out = np.zeros((2 * len(dae.u), len(grid)))
+        for k, name in enumerate(dae.u_names):
+            v = np.asarray(values.get(name, np.zeros_like(grid)), dtype=float)
+            slope = np.zeros_like(grid)
+            slope[:-1] = np.diff(v) / np.diff(grid)
+            slope[-1] = slope[-2] if len(grid) > 1 else 0.0
+            out[2 * k] = v - slope * grid
+            out[2 * k + 1] = slope
+        return out
+
+    def _explain_failure(self, exc, t_fail, xs, zs, u, p) -> str:
+        dae = self.dae
+        msg = str(exc).strip().splitlines()
+        reason = next((line for line in msg if "IDA" in line or "non-finite" in line), msg[-1] if msg else "")
+        ode = np.array(dae.dae_fun(t_fail, xs, zs, u, p)[0]).ravel()
+        order = np.argsort(-np.abs(ode))[:3]
+        fast = ", ".join(f"{dae.x_names[i]} (owner {dae.x[i].owner.describe()})" for i in order)
+        return (f"IDAS failed after t = {t_fail:.6g} s: {reason.strip()[:300]}. Fastest-changing states there: "
+                f"{fast}. Results up to that time are kept.")
+
+    def _solution(self, grid, X, Z, Q, U, p, opts, steps, wall) -> Solution:
+        n = len(X)
+        X = np.array(X).T
+        Z = np.array(Z).T if self.dae.z else np.zeros((0, n))
+        U = np.array(U).T if self.dae.u else np.zeros((0, n))
+        tt = grid[:n]
+        Y = np.array(self.out_map(n)(tt, X, Z, U, np.tile(p[:, None], (1, n)))) if n else None
+        return Solution(self.dae, tt, Y, np.array(Q), p,
+                        {"name": "idas", "wall_s": wall, "steps": steps, "rtol": opts.rtol, "atol": opts.atol})
+
+
+def _least_squares_solver(w, params, res):
+    """A damped solve of res(w; params) = 0 by IPOPT on 1/2 |res|^2 (robust from a far guess)."""
+    nlp = {"x": w, "p": params, "f": 0.5 * cs.sumsqr(res)}
+    return cs.nlpsol("ls", "ipopt", nlp, {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-16,
+                                          "ipopt.acceptable_tol": 1e-14, "ipopt.max_iter": 500,
+                                          "ipopt.sb": "yes"})

@@ -1,0 +1,97 @@
+"""Results of a simulation, read by name: sol["boom.cyl.pA"] (SI), sol.unit(name), CSV, plots, energy ledger."""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from ..core.component import nearest
+from ..io.units import to_display
+
+
+class Solution:
+    def __init__(self, dae, t, Y, Q, p, solver: dict):
+        self.dae = dae
+        self.t = np.asarray(t)
+        self._Y = Y
+        self._Q = Q  # cumulative quadratures, (n_t, n_powers + 1)
+        self.p = p
+        self.solver = solver
+        self._index = {n: i for i, n in enumerate(dae.y_names)}
+
+    # ------------------------------------------------------------------ access
+    @property
+    def names(self) -> list[str]:
+        return list(self.dae.y_names)
+
+    def __contains__(self, name):
+        return name in self._index
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "time" or name == "t":
+            return self.t
+        if name not in self._index:
+            raise KeyError(f"no variable '{name}' in the solution{nearest(name, self._index)}")
+        return self._Y[self._index[name]]
+
+    def unit(self, name: str) -> str:
+        return "s" if name in ("t", "time") else self.dae.y_units[self._index[name]]
+
+    def param(self, name: str) -> float:
+        return float(self.p[self.dae.p_names.index(name)])
+
+    def find(self, pattern: str) -> list[str]:
+        """Names containing `pattern` (e.g. sol.find('.pA'))."""
+        return [n for n in self.dae.y_names if pattern in n]
+
+    # ------------------------------------------------------------------ energy
+    def energy_terms(self):
+        """[(PowerTerm, cumulative energy over time in J)] for every declared power term."""
+        return [(pt, self._Q[:, i]) for i, pt in enumerate(self.dae.powers)]
+
+    def ledger(self) -> dict:
+        """Energy over the run in J: what came in, went out, was lost (by kind and by component), was stored.
+
+        closure_rel = (in - out - losses - stored) / gross input, where the gross input integrates |P_in| so that
+        a cycle that recovers energy (net input near zero) still has a meaningful scale.
+        """
+        from ..analysis.ledger import ledger_from_terms
+
+        gross_in = float(self._Q[-1, -1]) if len(self._Q) else 0.0
+        return ledger_from_terms([(pt, float(e[-1])) for pt, e in self.energy_terms()], gross_in)
+
+    # ------------------------------------------------------------------ output
+    def to_csv(self, path, names: list[str] | None = None, display_units: bool = True):
+        """Write `time [s]` then one column per variable, header 'dotted.name [unit]' (display units: bar, L/min)."""
+        names = names or self.names
+        cols, headers = [self.t], ["time [s]"]
+        for n in names:
+            v, u = to_display(self[n], self.unit(n)) if display_units else (self[n], self.unit(n))
+            cols.append(np.asarray(v, dtype=float))
+            headers.append(f"{n} [{u}]")
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(headers)
+            w.writerows(np.column_stack(cols).tolist())
+        return path
+
+    def plot(self, names, path=None, title=None, ax=None):
+        """Plot variables against time in display units; several names with the same unit share an axis."""
+        from ..plots.timeseries import plot_signals
+
+        return plot_signals(self, names, path=path, title=title, ax=ax)
+
+    def summary_text(self) -> str:
+        led = self.ledger()
+        return (f"{self.dae.name}: t = {self.t[0]:.3g}..{self.t[-1]:.3g} s, {self.solver['steps']} IDAS steps in "
+                f"{self.solver['wall_s']:.2f} s; energy in {led['in_total'] / 1e3:.3f} kJ, out "
+                f"{led['out_total'] / 1e3:.3f} kJ, losses {led['loss_total'] / 1e3:.3f} kJ, closure "
+                f"{led['closure_rel']:.2e}")
+
+    def _repr_html_(self):
+        return f"<pre>{self.summary_text()}</pre>"
+
+    def __repr__(self):
+        return f"<Solution {self.summary_text()}>"
