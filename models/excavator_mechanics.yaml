@@ -1,65 +1,82 @@
+# Mechanics of the reference machine of Rahmfeld & Ivantysynova: a 160 kW demolition excavator (30-35 t class) with
+# seven differential cylinders, lifting a 1300 kg shovel vertically by 7 m in 10 s.
+#
+# The paper publishes no geometry (its Pro/Mechanica model is not public). Every number below is an ASSUMPTION for a
+# generic ~33 t crawler excavator with an adjustable (three-piece) front, chosen from the parameter anchors in
+# shared/REFERENCE.md and checked with scripts/plot_excavator_pose.py (data/figures/excavator_lift.png).
+#
+# Frames. The base frame is the upper carriage, fixed during the cycle: origin on the ground under the slew axis,
+# x forward, y up. Each link's frame has its origin at the joint it hangs on and its x axis along the chord to the
+# next joint (so the next `joint` is [chord length, 0]); the shovel and clam frames are level (x forward) when their
+# absolute angle is 0. Joint angles q are relative to the parent frame (+ = counter-clockwise when seen with x to the
+# right). Points are [x, y] in the frame of the named body. Loaded by dcsim/machines/excavator_geometry.py.
+#
+# Masses include pins, bushings and pipework; cylinder masses (150-350 kg each) are not modelled as separate bodies
+# (their weight acts close to the pivots; lumping them would add < 8 % to the lifted structure). Inertias are about
+# the centre of mass, estimated as a slender box beam m l^2 / 12 over the body's overall length, rounded up for
+# brackets. Joint limits are not listed: they are where each joint's cylinder reaches its end stops.
 mechanics:
-  gravity: 9.81 m/s**2
+  gravity: 9.81 m/s**2                       # standard gravity, acting in -y
   links:
-    boom:
-      joint: [0.40 m, 2.10 m]
-      com: [2.40 m, 0.30 m]
-      mass: 3000 kg
-      inertia: 7500 kg m**2
-      angle_offset: 0 deg
-    intermediate_boom:
-      joint: [5.20 m, 0.00 m]
-      com: [1.30 m, 0.10 m]
-      mass: 1500 kg
-      inertia: 1100 kg m**2
-      angle_offset: 0 deg
+    boom:                                    # lower (main) boom, box section, slightly bent upward
+      joint: [0.40 m, 2.10 m]                # boom foot pin: 0.4 m ahead of the slew axis, 2.1 m above ground (typical 30-35 t)
+      com: [2.40 m, 0.25 m]                  # 46 % along the chord, above it because the box is bent upward and heavier at the foot
+      mass: 2900 kg                          # estimate: ~0.48 t/m of box beam for this class, 5.2 m -> 2.5 t, + 0.4 t foot and cylinder brackets
+      inertia: 7000 kg m**2                  # 2900 kg x (5.2 m)^2 / 12 = 6.5e3, rounded up for the brackets
+      angle_offset: 0 deg                    # q_boom is the chord angle above horizontal
+    intermediate_boom:                       # adjusting boom between boom and stick (demolition 'combi' front)
+      joint: [5.20 m, 0.00 m]                # boom chord 5.2 m: with the 2.8 m intermediate boom it spans a 6.5-7.5 m effective boom, as a 33 t reach boom
+      com: [1.30 m, 0.25 m]                  # mid-chord, raised by the stick-cylinder bracket on its top
+      mass: 1300 kg                          # 2.8 m of box beam (~0.35 t/m) + the joint knuckle and the stick-cylinder bracket
+      inertia: 1000 kg m**2                  # 1300 kg x (2.8 m)^2 / 12 = 850, rounded up for the bracket
+      angle_offset: 0 deg                    # q = 0: in line with the boom chord
     stick:
-      joint: [2.80 m, 0.00 m]
-      com: [1.20 m, 0.15 m]
-      mass: 1400 kg
-      inertia: 1400 kg m**2
-      angle_offset: 0 deg
-    shovel:
-      joint: [3.20 m, 0.00 m]
-      com: [0.30 m, -0.55 m]
-      mass: 1000 kg
-      inertia: 350 kg m**2
-      angle_offset: 0 deg
-    clam:
-      joint: [0.85 m, 0.20 m]
-      com: [0.05 m, -0.75 m]
-      mass: 300 kg
-      inertia: 60 kg m**2
-      angle_offset: 0 deg
-  actuators:
+      joint: [2.80 m, 0.00 m]                # intermediate boom chord 2.8 m (assumption)
+      com: [1.10 m, 0.15 m]                  # the heel (behind the pivot) moves the COM back from mid-chord
+      mass: 1250 kg                          # estimate for a 3.2 m stick of this class (~1.2-1.5 t); lower end because the tool cylinder attaches directly (no link set)
+      inertia: 1900 kg m**2                  # 1250 kg x (4.2 m overall incl. heel)^2 / 12 = 1.84e3
+      angle_offset: 0 deg                    # q = 0: in line with the intermediate boom chord
+    shovel:                                  # the paper's 1300 kg shovel = this body (1000 kg) + its clam (300 kg)
+      joint: [3.20 m, 0.00 m]                # stick chord 3.2 m, a usual medium stick of a 30-35 t machine (assumption)
+      com: [0.30 m, -0.55 m]                 # shell hangs below the tool pin; back wall and coupler bracket pull the COM back
+      mass: 1000 kg                          # 1300 kg (paper) minus the 300 kg clam
+      inertia: 320 kg m**2                   # 1000 kg x ((1.3 m)^2 + (1.4 m)^2) / 12 = 300, box of the shell
+      angle_offset: 0 deg                    # the shovel frame is level when theta_stick + q_shovel = 0
+    clam:                                    # 5th body: the front clam (bottom-dump flap) of the shovel, held closed in the lift
+      joint: [0.85 m, 0.20 m]                # clam hinge at the top front of the shovel shell
+      com: [0.05 m, -0.75 m]                 # the flap hangs below its hinge
+      mass: 300 kg                           # front wall, lip and teeth of a 1300 kg shovel (~25 %)
+      inertia: 65 kg m**2                    # 300 kg x ((0.5 m)^2 + (1.5 m)^2) / 12 = 62
+      angle_offset: 0 deg                    # q = 0: clam closed
+  actuators:                                 # a: barrel (head) pin, b: rod-eye pin; extension pushes a and b apart
     boom_left: &boom_cylinder
-      group: boom
-      a: {body: base, point: [1.10 m, 1.40 m]}
-      b: {body: boom, point: [2.80 m, -0.50 m]}
-      cylinder: {bore: 140 mm, rod: 100 mm, stroke: 1.35 m, retracted_length: 2.05 m}
-    boom_right: *boom_cylinder
+      group: boom                            # left and right boom cylinders share the load equally
+      a: {body: base, point: [1.10 m, 1.40 m]}    # upper-carriage front bracket, 0.7 m ahead of and 0.7 m below the foot pin
+      b: {body: boom, point: [2.80 m, -0.50 m]}   # bracket on the boom underside near the bend
+      cylinder: {bore: 140 mm, rod: 100 mm, stroke: 1.35 m, retracted_length: 2.05 m}  # REFERENCE anchors: 2 x 120-140/85-100 mm, 1.2-1.4 m; L_min = stroke + 0.70 m dead length
+    boom_right: *boom_cylinder               # same joint, same geometry
     intermediate_left: &intermediate_cylinder
-      group: intermediate
-      a: {body: boom, point: [2.70 m, -0.50 m]}
-      b: {body: intermediate_boom, point: [0.50 m, -0.50 m]}
-      cylinder: {bore: 130 mm, rod: 90 mm, stroke: 1.20 m, retracted_length: 1.90 m}
+      group: intermediate                    # left/right pair under the boom, pushing (piston side carries the front's weight)
+      a: {body: boom, point: [2.70 m, -0.50 m]}   # boom underside, 2.5 m behind the intermediate joint
+      b: {body: intermediate_boom, point: [0.50 m, -0.50 m]}  # bracket under the intermediate boom, ahead of its pin
+      cylinder: {bore: 130 mm, rod: 90 mm, stroke: 1.20 m, retracted_length: 1.90 m}   # assumption between boom and stick sizes (alpha 0.52); dead length 0.70 m
     intermediate_right: *intermediate_cylinder
     stick:
-      a: {body: intermediate_boom, point: [0.10 m, 0.90 m]}
-      b: {body: stick, point: [-0.75 m, 0.80 m]}
-      cylinder: {bore: 150 mm, rod: 105 mm, stroke: 1.60 m, retracted_length: 2.30 m}
+      a: {body: intermediate_boom, point: [0.10 m, 0.90 m]}   # tower bracket on top of the intermediate boom, just ahead of its pin
+      b: {body: stick, point: [-0.75 m, 0.80 m]}              # stick heel, 1.1 m from the stick pin
+      cylinder: {bore: 150 mm, rod: 105 mm, stroke: 1.60 m, retracted_length: 2.30 m}  # REFERENCE anchors: 130-150/95-105 mm, 1.5-1.7 m; dead length 0.70 m
     tool:
-      a: {body: stick, point: [1.10 m, 0.40 m]}
-      b: {body: shovel, point: [0.40 m, 0.40 m]}
-      cylinder: {bore: 130 mm, rod: 90 mm, stroke: 1.05 m, retracted_length: 1.60 m}
+      a: {body: stick, point: [1.10 m, 0.40 m]}    # bracket on the stick, 2.1 m before the tool pin
+      b: {body: shovel, point: [0.40 m, 0.40 m]}   # lever on the shovel coupler, direct attachment (no link set)
+      cylinder: {bore: 130 mm, rod: 90 mm, stroke: 1.05 m, retracted_length: 1.60 m}   # REFERENCE anchors: 110-130/75-90 mm, 1.0-1.1 m; dead length 0.55 m
     clam:
-      a: {body: shovel, point: [-0.25 m, 0.05 m]}
-      b: {body: clam, point: [-0.10 m, -0.45 m]}
-      cylinder: {bore: 100 mm, rod: 70 mm, stroke: 0.40 m, retracted_length: 0.94 m}
-  payload: {body: shovel, point: [0.45 m, -0.65 m], mass: 0 kg}
-  start_pose:
-    boom: 34 deg
-    intermediate_boom: -43 deg
-    stick: -75 deg
-    shovel: 84 deg
-    clam: 0 deg
+      a: {body: shovel, point: [-0.25 m, 0.05 m]}  # top of the shovel's back wall
+      b: {body: clam, point: [-0.10 m, -0.45 m]}   # lever on the clam below its hinge; extension opens the clam
+      cylinder: {bore: 100 mm, rod: 70 mm, stroke: 0.40 m, retracted_length: 0.94 m}   # assumption: clam cylinders of 1-2 m3 shovels are ~100 mm bore, 0.3-0.5 m stroke
+  payload: {body: shovel, point: [0.45 m, -0.65 m], mass: 0 kg}  # tool point = centre of the shovel's contents; empty, as the paper lifts the 1300 kg shovel itself
+  start_pose:                                # start of the reference lift: shovel level, just clear of the ground, 8.3 m ahead of the slew axis
+    boom: 34 deg                             # boom chord 34 deg above horizontal
+    intermediate_boom: -43 deg               # adjusting boom folded 43 deg down: the front works like a 7.5 m boom with a knuckle
+    stick: -75 deg                           # stick hangs almost vertically (-84 deg absolute)
+    shovel: 84 deg                           # = -(absolute stick angle): shovel level
+    clam: 0 deg                              # clam closed

@@ -20,11 +20,16 @@ sys.path.insert(0, str(ROOT))
 from dcsim.machines.excavator_geometry import DEFAULT_YAML, load_mechanics  # noqa: E402
 from dcsim.machines.task_space import inverse_kinematics, lift_path  # noqa: E402
 
-# Extra outline points (body frame, m) so the tool reads as a front shovel with a bottom clam; drawing only.
+# Drawing only: beam half-depth of each arm link [m], and outline points (body frame) of the shovel and its clam.
+BEAM = {"boom": 0.35, "intermediate_boom": 0.30, "stick": 0.22}
 OUTLINE = {
     "shovel": [(-0.15, 0.75), (-0.30, 0.0), (-0.25, -1.05), (0.25, -1.25), (0.85, 0.25)],
     "clam": [(0.0, 0.0), (0.55, -0.55), (0.70, -1.20), (0.40, -1.45), (-0.35, -1.35)],
 }
+
+
+def _cross(u, v):
+    return u[0] * v[1] - u[1] * v[0]
 
 
 def _hull(points):
@@ -36,7 +41,7 @@ def _hull(points):
     def half(seq):
         out = []
         for p in seq:
-            while len(out) >= 2 and np.cross(np.subtract(out[-1], out[-2]), np.subtract(p, out[-2])) <= 0:
+            while len(out) >= 2 and _cross(np.subtract(out[-1], out[-2]), np.subtract(p, out[-2])) <= 0:
                 out.pop()
             out.append(p)
         return out[:-1]
@@ -50,6 +55,8 @@ def body_points(mech):
     pts = {b: [(0.0, 0.0), g.links[b - 1].com_xy] for b in range(1, g.n_joints + 1)}
     for k, link in enumerate(g.links[1:], start=1):
         pts[k].append(link.joint_xy)
+        h = BEAM.get(g.links[k - 1].name, 0.0)
+        pts[k] += [(0.0, h), (0.0, -h), (link.joint_xy[0], h), (link.joint_xy[0], -h)] if h else []
     for a in g.actuators:
         for body, p in ((a.body_a, a.point_a), (a.body_b, a.point_b)):
             if body:
@@ -88,14 +95,14 @@ def main(yaml_path=DEFAULT_YAML, out=ROOT / "data" / "figures" / "excavator_lift
     ik = inverse_kinematics(mech, t, lift_path(t, mech.chain.tool_point(mech.start_pose)))
     fig, ax = plt.subplots(figsize=(9, 8))
     draw_base(ax)
-    picks = [0, 67, 134, 200]
+    picks = [0, 100, 200]
     for k, i in enumerate(picks):
         draw_pose(ax, mech, ik["q"][i], alpha=0.35 + 0.65 * k / (len(picks) - 1))
         ax.annotate(f"t = {t[i]:.1f} s", ik["tool_xy"][i], xytext=(12, 0), textcoords="offset points", fontsize=8)
     ax.plot(ik["tool_xy"][:, 0], ik["tool_xy"][:, 1], "r--", lw=1.2, label="tool point path (7 m in 10 s)", zorder=5)
     ax.set_aspect("equal")
     ax.set_xlim(-3.5, 11.5)
-    ax.set_ylim(-0.5, 12.5)
+    ax.set_ylim(-0.5, 11.0)
     ax.grid(alpha=0.3)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

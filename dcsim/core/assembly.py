@@ -146,6 +146,12 @@ def _eliminate_aliases(equations, kinds: dict[str, str], syms: dict[str, cs.SX])
         a_name = a.name()
         b_name = b.name() if b is not None else ZERO
         if kinds.get(a_name) != "z" and kinds.get(b_name) != "z":
+            if kinds.get(a_name) == "x" and kinds.get(b_name, "x") == "x":
+                other = f"state {b_name}" if b is not None else "zero"
+                raise ModelError(
+                    f"states {a_name}, {b_name} alias each other ({owner.describe()}, {label or 'equation'}): "
+                    f"state {a_name} is tied to {other} algebraically (index > 1). Put a restriction (orifice, "
+                    f"line) between two energy stores or merge them into one.")
             kept.append((residual, owner, label))  # no algebraic to remove: a real constraint
             continue
         sets.add(a_name)

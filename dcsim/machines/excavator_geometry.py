@@ -182,7 +182,11 @@ def mechanics_from_mapping(data: dict, source: str = "mechanics") -> ExcavatorMe
     geom = ChainGeometry(tuple(links), tuple(acts), payload, _si(data, "gravity", "m/s**2", source) if "gravity" in data else 9.81)
     sp = _get(data, "start_pose", source)
     q0 = np.array([_si(sp, n, "rad", source + ".start_pose") for n in names])
-    return ExcavatorMechanics(PlanarChain(geom), tuple(names), tuple(cyls), q0)
+    mech = ExcavatorMechanics(PlanarChain(geom), tuple(names), tuple(cyls), q0)
+    bad = mech.stroke_violations(q0)
+    if bad:
+        raise MechanicsError(f"{source}.start_pose puts cylinders outside their stroke: {'; '.join(bad)}")
+    return mech
 
 
 def load_mechanics(path: str | Path = DEFAULT_YAML) -> ExcavatorMechanics:

@@ -40,3 +40,13 @@ class PositionController(Component):
         self.port("eps_cmd", SIGNAL, s=eps)
         self.output("error", x_ref - meas.s, "m")
         self.output("v_cmd", v_cmd, "m/s")
+
+
+class SignalSource(Component):
+    """A signal set by a parameter plus a cycle input: value = s0 + s(t)."""
+
+    params = {"s0": Param("1", 0.0, "constant part")}
+    ports_doc = {"y": "signal out"}
+
+    def build(self):
+        self.port("y", SIGNAL, s=self.par("s0") + self.input("s", "1"))

@@ -80,3 +80,15 @@ class ShaftSpeed(Component):
         torque = -f.M  # torque the shaft delivers to the pumps
         self.output("M", torque, "N*m")
         self.power_in("shaft_in", torque * omega)
+
+
+class FlowSource(Component):
+    """An ideal flow source: delivers Q (parameter Q0 plus the cycle input Q) out of its port A."""
+
+    params = {"Q0": Param("m3/s", 0.0, "constant part of the delivered flow")}
+    ports_doc = {"A": "hydraulic port (flow leaves here)"}
+
+    def build(self):
+        q = self.par("Q0") + self.input("Q", "m3/s", nominal=1e-3)
+        a = self.port("A", HYDRAULIC, through=-q)
+        self.power_in("flow_source", a.p * q)

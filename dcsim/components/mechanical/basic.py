@@ -6,7 +6,7 @@ from ...core.ports import SIGNAL, TRANSLATIONAL
 
 
 class Mass(Component):
-    """Point mass moving along x (x up when g_x = 9.81): m dv/dt = F - m g_x - F_ext.
+    """Point mass moving along x (x up when g_x = 9.81): m dv/dt = F - m g_x - d v - F_ext.
 
     The flange force F is the force acting on the mass (positive along +x). F_ext is a cycle input (a process
     load, positive against +x). The mass owns the position state; it is kept at its start in a steady start.
@@ -17,6 +17,7 @@ class Mass(Component):
         "g_x": Param("m/s2", 9.81, "gravity component against +x (9.81: x vertical up; 0: horizontal)"),
         "x0": Param("m", 0.0, "initial position"),
         "v0": Param("m/s", 0.0, "initial velocity"),
+        "d": Param("N*s/m", 0.0, "viscous damping of the load's guides (mechanical side, outside the ledger)"),
     }
     ports_doc = {"flange": "connection to the rod (v, x, F)"}
 
@@ -27,7 +28,7 @@ class Mass(Component):
         f_ext = self.input("F_ext", "N", nominal=1e4)
         flange = self.port("flange", TRANSLATIONAL, v=v, x=x)
         self.der(x, v)
-        self.der(v, (flange.F - m * self.par("g_x") - f_ext) / m)
+        self.der(v, (flange.F - m * self.par("g_x") - self.par("d") * v - f_ext) / m)
         self.output("E_kin", 0.5 * m * v * v, "J")
         self.output("E_pot", m * self.par("g_x") * x, "J")
 

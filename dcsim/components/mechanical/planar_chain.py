@@ -226,8 +226,9 @@ class PlanarChain:
         return self._call("h", q, qd)
 
     def energies(self, q, qd):
-        """(kinetic T, potential V = g sum m y) [J]."""
-        return self._call("E", q, qd)
+        """(kinetic T, potential V = g sum m y) [J]: floats for numeric input."""
+        T, V = self._call("E", q, qd)
+        return (T, V) if _symbolic(q, qd) else (float(T[0]), float(V[0]))
 
     def forward_dynamics(self, q, qd, F_act):
         """qdd from M qdd = L_q^T F - C qd - G; F_act (n_act,) [N], positive pushes the cylinder longer."""
