@@ -134,7 +134,7 @@ def test_coriolis_equals_lagrange_finite_differences(mech):
 
 def test_free_chain_conserves_energy(mech):
     """No actuator force: RK4 for 1 s from a non-equilibrium pose keeps T + V constant."""
-    ch, dt = mech.chain, 5e-4
+    ch, dt = mech.chain, 1e-3
     F0 = np.zeros(ch.n_act)
     f = lambda y: np.concatenate([y[ch.n:], ch.forward_dynamics(y[:ch.n], y[ch.n:], F0)])  # noqa: E731
     y = np.concatenate([mech.start_pose + np.array([0.1, 0.3, 0.4, -0.5, 0.6]), np.zeros(ch.n)])

@@ -87,7 +87,8 @@ class ExcavatorMechanics:
         """
         lims = np.zeros((self.chain.n, 2))
         for j in range(self.chain.n):
-            i, s = self._actuator_of_joint(j), self.cylinders[self._actuator_of_joint(j)].stroke
+            i = self._actuator_of_joint(j)
+            s = self.cylinders[i].stroke
             inside = lambda qj, i=i, j=j, s=s: min(x := self.cylinder_strokes(self._with(j, qj))[i], s - x)  # noqa: E731
             ends = [_first_crossing(inside, self.start_pose[j], d) for d in (-1, 1)]
             if None in ends:

@@ -87,8 +87,9 @@ def _ik_functions(chain, joint_names, rule: RedundancyRule, q0):
         rows.append(theta[b] - float(chain.body_frames(q0)[0][b]))
     r = cs.vertcat(*rows)
     if r.shape[0] != n:
-        raise ValueError(f"redundancy rule gives {r.shape[0]} equations for {n} joints: hold {n - r.shape[0]:+d} "
-                         "joint(s) more")
+        k = n - r.shape[0]
+        raise ValueError(f"redundancy rule gives {r.shape[0]} equations for {n} joints: hold {abs(k)} "
+                         f"{'more' if k > 0 else 'fewer'} joint(s)")
     J = cs.jacobian(r, q)
     Jdot_qd = cs.jacobian(J @ qd, q) @ qd
     return cs.Function("ik_r", [q, p], [r]), cs.Function("ik_J", [q], [J]), cs.Function("ik_Jd", [q, qd], [Jdot_qd])

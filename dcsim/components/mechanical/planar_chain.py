@@ -99,7 +99,8 @@ class PlanarChain:
         self.n = geometry.n_joints
         self.n_act = len(geometry.actuators)
         names = geometry.groups()
-        self.share = np.zeros((self.n_act, len(names)))  # F = share @ f_group: equal sharing inside a group
+        # share (n_act, n_groups): actuator forces F = share @ f_group, equal sharing inside a left/right group
+        self.share = np.zeros((self.n_act, len(names)))
         for i, a in enumerate(geometry.actuators):
             self.share[i, names.index(a.group or a.name)] = 1.0
         self._f = self._build_functions()
@@ -181,21 +182,20 @@ class PlanarChain:
         A = Lq.T @ self.share  # joint torques per unit group force
         tau = M @ qdd + h + G
         f = cs.solve(A, tau) if A.shape[0] == A.shape[1] else cs.pinv(A) @ tau
-        fn = lambda name, i, o, ni, no: cs.Function(name, i, o, ni, no)  # noqa: E731
+        F_ = cs.Function
         return {
-            "M": fn("mass_matrix", [q], [M], ["q"], ["M"]),
-            "G": fn("gravity_torques", [q], [G], ["q"], ["G"]),
-            "h": fn("coriolis", [q, qd], [h], ["q", "qd"], ["h"]),
-            "Lq": fn("actuator_jacobian", [q], [Lq], ["q"], ["Lq"]),
-            "E": fn("energy", [q, qd], [T, V], ["q", "qd"], ["T", "V"]),
-            "fd": fn("forward_dynamics", [q, qd, F], [cs.solve(M, Lq.T @ F - h - G)], ["q", "qd", "F"], ["qdd"]),
-            "id": fn("inverse_dynamics", [q, qd, qdd], [self.share @ f], ["q", "qd", "qdd"], ["F"]),
+            "M": F_("mass_matrix", [q], [M], ["q"], ["M"]),
+            "G": F_("gravity_torques", [q], [G], ["q"], ["G"]),
+            "h": F_("coriolis", [q, qd], [h], ["q", "qd"], ["h"]),
+            "Lq": F_("actuator_jacobian", [q], [Lq], ["q"], ["Lq"]),
+            "E": F_("energy", [q, qd], [T, V], ["q", "qd"], ["T", "V"]),
+            "fd": F_("forward_dynamics", [q, qd, F], [cs.solve(M, Lq.T @ F - h - G)], ["q", "qd", "F"], ["qdd"]),
+            "id": F_("inverse_dynamics", [q, qd, qdd], [self.share @ f], ["q", "qd", "qdd"], ["F"]),
         }
 
     def _call(self, name: str, *args):
         if _symbolic(*args):
-            out = self._f[name](*args)
-            return out
+            return self._f[name](*args)
         res = self._f[name](*[np.asarray(a, dtype=float).ravel() for a in args])
         res = res if isinstance(res, tuple) else (res,)
         arrs = [np.array(r) for r in res]
@@ -215,6 +215,7 @@ class PlanarChain:
         return self.actuator_jacobian(q).T @ F_act
 
     def mass_matrix(self, q):
+        """M(q) (n, n) [kg m2], symmetric positive definite: T = 1/2 qd^T M qd."""
         return self._call("M", q)
 
     def gravity_torques(self, q):
