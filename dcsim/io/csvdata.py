@@ -12,8 +12,9 @@ Any unit of the right dimension is accepted (pint via dcsim.io.units), values ar
 is a missing value (NaN). Only the requested columns are parsed, so extra columns (even text) are allowed.
 Every problem raises DataError naming the file, the column and what was expected.
 
-fit_quality() lives here because all three loss-model fits (pump map, friction, check valve) report the same
-numbers against measured columns: R^2, RMS and the worst point with its operating values.
+The helpers shared by the three loss-model fits (pump map, friction, check valve) live here too: grouping points by
+temperature, fit quality against measured columns (R^2, RMS, worst point with its operating values) and writing
+the fitted parameter YAML under a comment header that names its data.
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ import re
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from dcsim.io.units import UnitError, display_unit, offset_aware_to_si, parse_header, same_dimension, to_si
 
@@ -86,7 +88,8 @@ def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = N
         unit = header[col][1]
         label = f"column '{name} [{unit}]'"
         if not same_dimension(unit, si_unit):
-            raise DataError(f"{path}: {label} has a unit that is not convertible to {si_unit}{_unit_hint(unit)}")
+            raise DataError(f"{path}: {label} has a unit that is unknown or not convertible to {si_unit}"
+                            + _unit_hint(unit))
         values = np.empty(len(body))
         for row, (lineno, cells) in enumerate(body):
             cell = cells[col].strip()
@@ -126,6 +129,12 @@ def write_csv(path, columns: dict, display_units: dict | None = None, comments: 
     Path(path).write_text(text + ",".join(header) + "\n" + "\n".join(rows) + "\n")
 
 
+def write_yaml(path, doc: dict, comment: str = "") -> None:
+    """A parameter YAML file, `comment` as its leading '#' block (e.g. which data file and fit produced it)."""
+    head = "".join(f"# {line}".rstrip() + "\n" for line in comment.splitlines())
+    Path(path).write_text(head + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=120))
+
+
 _META = re.compile(r"^\s*([A-Za-z_][\w.]*)\s*:\s*(.+?)\s*$")
 
 
@@ -144,6 +153,26 @@ def meta_value(comments: str, key: str, si_unit: str, path=None) -> float:
         return to_si(meta[key], si_unit)
     except UnitError as exc:
         raise DataError(f"{where}comment line '{key}: {meta[key]}': {exc}") from exc
+
+
+def group_by_temperature(T, temperatures=None, tol: float = 5.0):
+    """(nominal temperatures [K], index of each point's nominal temperature).
+
+    Nominal temperatures default to the means of the points within 0.5 K of each other; given ones are used as
+    they are. Points further than `tol` [K] from every nominal temperature are a DataError.
+    """
+    T = np.asarray(T, float)
+    if temperatures is None:
+        keys = np.round(T * 2.0) / 2.0
+        nominal = np.array([T[keys == k].mean() for k in np.unique(keys)])
+    else:
+        nominal = np.sort(np.asarray(temperatures, float))
+    idx = np.argmin(np.abs(T[:, None] - nominal[None, :]), axis=1)
+    far = np.abs(T - nominal[idx]) > tol
+    if np.any(far):
+        raise DataError(f"{far.sum()} points are more than {tol} K from every nominal temperature "
+                        f"{[round(t - 273.15, 2) for t in nominal]} degC (first: {T[far][0] - 273.15:.2f} degC)")
+    return nominal, idx
 
 
 def fit_quality(measured, fitted, points: dict) -> dict:

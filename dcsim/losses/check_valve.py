@@ -9,11 +9,12 @@ rises monotonically and has a unique inverse. Coefficients are interpolated line
 For the DAE the inverse is given in closed form, smooth, for numpy and CasADi:
     flow_normal(dp)  = step(y) * 2 y+ / (a1 + sqrt(a1^2 + 4 a2 y+)),  y = dp - p_open,  y+ = smooth_pos(y, w)
         zero (exponentially) below p_open, opening smoothly over w = open_width (0.05 bar, 1/30 of the NG10
-        opening pressure): the step closes the valve, y+ keeps the root real; above p_open + 10 w it inverts the
-        polynomial to within w^2 / (4 y) in pressure.
+        opening pressure): the step closes the valve, y+ keeps the root real; above the opening it inverts the
+        polynomial to within w^2 / (4 y) in pressure (about 0.7 % of the flow at 10 L/min, 0.05 % at 30 L/min).
     flow_reverse(dp) = 2 dp / (b1 + sqrt(b1^2 + 4 b2 sqrt(dp^2 + w_r^2)))
         the odd inverse of dp = b1 Q + b2 Q |Q|: flow in either direction through the opened valve, with a
-        linear core |dp| < w_r = reg_width (0.01 bar) that keeps it regular at 0 even for b1 = 0.
+        linear core |dp| < w_r = reg_width (1 mbar) that keeps it regular at 0 even for b1 = 0; elsewhere |dp|
+        is overestimated by w_r^2 / (2 |dp|) (0.2 % of the flow at 2 L/min for the NG10 data).
 The rationalised root 2y/(a + sqrt(a^2 + 4 b y)) is the quadratic's root without the 0/0 of (-a + sqrt(...))/2b.
 """
 from __future__ import annotations
@@ -26,11 +27,11 @@ import numpy as np
 import yaml
 
 from dcsim.components.smooth import smooth_pos, smooth_step, sqrt
-from dcsim.io.csvdata import DataError, convert, fit_quality
+from dcsim.io.csvdata import DataError, convert, fit_quality, group_by_temperature, write_yaml
 from dcsim.io.units import to_si
 
 OPEN_WIDTH = 0.05e5  # Pa
-REG_WIDTH = 1e3  # Pa
+REG_WIDTH = 100.0  # Pa
 _NAMES = ("p_open", "a1", "a2", "b1", "b2")
 _UNITS = {"p_open": ("Pa", "bar"), "a1": ("Pa*s/m3", "bar/(L/min)"), "a2": ("Pa*s2/m6", "bar/(L/min)^2"),
           "b1": ("Pa*s/m3", "bar/(L/min)"), "b2": ("Pa*s2/m6", "bar/(L/min)^2")}
@@ -88,8 +89,7 @@ class CheckValveCurve:
         for n in _NAMES:
             si, unit = _UNITS[n]
             doc[n] = [f"{convert(x, si, unit):.8g} {unit}" for x in getattr(self, n)]
-        head = "".join(f"# {line}".rstrip() + "\n" for line in comment.splitlines())
-        Path(path).write_text(head + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=120))
+        write_yaml(path, doc, comment)
 
     @classmethod
     def from_yaml(cls, path) -> "CheckValveCurve":
@@ -123,8 +123,7 @@ def fit_check_valve(Q, dp, direction, T, p_open=None, temperatures=None, source=
     """
     Q, dp, direction, T = np.broadcast_arrays(*(np.asarray(x, float) for x in (Q, dp, direction, T)))
     Q, dp = np.abs(Q), np.abs(dp)
-    nominal = np.unique(np.round(T, 1)) if temperatures is None else np.sort(np.asarray(temperatures, float))
-    group = np.argmin(np.abs(T[:, None] - nominal[None, :]), axis=1)
+    nominal, group = group_by_temperature(T, temperatures)
     normal, reverse = (direction > 0) & (Q > 0), direction < 0
     coef = {n: np.zeros(len(nominal)) for n in _NAMES}
     for m, T_m in enumerate(nominal):
@@ -151,4 +150,6 @@ def fit_check_valve(Q, dp, direction, T, p_open=None, temperatures=None, source=
               "n_params": (5 if p_open is None else 4) * len(nominal),
               **{key: {n: st[key] for n, st in stats.items()} for key in ("R2", "RMS", "worst")},
               "units": {"dp_normal": "Pa", "dp_reverse": "Pa", "Q": "m3/s", "T": "K"}}
+    if p_open is not None:
+        report["note"] = f"opening pressure fixed at {convert(p_open, 'Pa', 'bar'):.4g} bar"
     return curve, report

@@ -140,8 +140,9 @@ def _plot_pump(lmap, eps, omega, dp, T, Q_S, M_S):
         ax.set_ylabel(f"fitted [{unit}]")
         ax.set_title(f"{title}: all {eps.size} points", fontsize=9)
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=7, title="solid: dp > 0, dashed: dp < 0\no/^ measured, hollow: mirrored",
-                      title_fontsize=7)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    axes[0, -1].legend(handles, labels, fontsize=7, loc="lower right", title_fontsize=7,
+                       title="solid: dp > 0, dashed: dp < 0\no pumping, ^ motoring data,\nhollow: mirrored to eps < 0")
     fig.suptitle(f"Four-quadrant pump loss map (Eq. 1), V_max = {V_cc:.3g} cm3/rev", fontsize=10)
     fig.tight_layout()
     return fig

@@ -20,7 +20,7 @@ import numpy as np
 import yaml
 
 from dcsim.components.smooth import exp, smooth_abs_tanh, smooth_sign
-from dcsim.io.csvdata import DataError, fit_quality
+from dcsim.io.csvdata import DataError, fit_quality, write_yaml
 from dcsim.io.units import to_si
 
 GAMMA = 1000.0  # s/m
@@ -74,8 +74,7 @@ class StribeckParams:
                "source": self.source,
                "f_v": f"{self.f_v:.6g} N*s/m", "F_C": f"{self.F_C:.6g} N", "F_H": f"{self.F_H:.6g} N",
                "c_H": f"{self.c_H:.6g} s/m", "gamma": f"{self.gamma:.6g} s/m"}
-        head = "".join(f"# {line}".rstrip() + "\n" for line in comment.splitlines())
-        Path(path).write_text(head + yaml.safe_dump(doc, sort_keys=False, width=120))
+        write_yaml(path, doc, comment)
 
     @classmethod
     def from_yaml(cls, path) -> "StribeckParams":

@@ -58,11 +58,11 @@ import numpy as np
 import yaml
 
 from dcsim.components.smooth import smooth_abs, smooth_pos, sqrt
-from dcsim.io.csvdata import DataError, convert, fit_quality
+from dcsim.io.csvdata import DataError, convert, fit_quality, group_by_temperature, write_yaml
 from dcsim.io.units import to_si
 
-EPS_WIDTH = 0.01  # smoothing of |eps| (1 % of full displacement), far below the smallest measured setting
-DP_WIDTH = 1e5  # Pa, smoothing of |dp| (1 bar)
+EPS_WIDTH = 0.05  # smoothing of |eps|: 5 % of full displacement, half the smallest setting an ISO 4409 grid holds
+DP_WIDTH = 5e5  # Pa, smoothing of |dp| (5 bar, a quarter of the lowest usual test pressure)
 FLOOR = 1e-3  # floor widths relative to Q_ref and M_ref
 
 
@@ -190,7 +190,7 @@ class PumpLossMap:
             "K_Q": _round(self.K_Q).tolist(),
             "K_M": _round(self.K_M).tolist(),
         }
-        _write_yaml(path, doc, comment)
+        write_yaml(path, doc, comment)
 
     @classmethod
     def from_yaml(cls, path) -> "PumpLossMap":
@@ -206,7 +206,7 @@ class PumpLossMap:
 
 def loss_power(Q_S, M_S, dp, omega, dp_width: float = 1e3):
     """Eq. 2, P = Q_S |dp| + M_S omega [W]; |dp| regularised as sqrt(dp^2 + dp_width^2) (error < 0.01 bar)."""
-    return Q_S * sqrt(dp * dp + dp_width * dp_width) + M_S * omega
+    return Q_S * sqrt(dp * dp + dp_width * dp_width) + M_S * omega  # Eq. 2, with 2 pi n = omega
 
 
 def _q(value: float, si_unit: str, unit: str) -> str:
@@ -217,34 +217,17 @@ def _round(a: np.ndarray) -> np.ndarray:
     return np.vectorize(lambda x: float(f"{x:.10g}"))(a) if a.size else a
 
 
-def _write_yaml(path, doc: dict, comment: str) -> None:
-    head = "".join(f"# {line}".rstrip() + "\n" for line in comment.splitlines())
-    Path(path).write_text(head + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=120))
-
-
-def _group_temperatures(T, temperatures):
-    """Nominal temperatures [K] and the index of the nominal temperature of each point."""
-    T = np.asarray(T, float)
-    nominal = np.unique(np.round(T, 1)) if temperatures is None else np.sort(np.asarray(temperatures, float))
-    idx = np.argmin(np.abs(T[:, None] - nominal[None, :]), axis=1)
-    far = np.abs(T - nominal[idx]) > 5.0
-    if np.any(far):
-        raise DataError(f"{far.sum()} points are more than 5 K from every nominal temperature "
-                        f"{[round(t - 273.15, 2) for t in nominal]} degC (first: {T[far][0] - 273.15:.2f} degC)")
-    return nominal, idx
-
-
-def fit_pump_map(eps, omega, dp, T, Q_S_meas, M_S_meas, orders=(3, 2, 2), temperatures=None,
-                 omega_ref=None, dp_ref=None, V_max=1.0, eps_width=EPS_WIDTH, dp_width=DP_WIDTH, source=""):
+def fit_pump_map(eps, omega, dp, T, Q_S_meas, M_S_meas, orders=(3, 2, 2), temperatures=None, *, V_max,
+                 omega_ref=None, dp_ref=None, eps_width=EPS_WIDTH, dp_width=DP_WIDTH, source=""):
     """Least-squares fit of the Eq. 1 map, one K per temperature (numpy lstsq). All inputs SI arrays.
 
-    V_max [m3/rad] only scales the normalisation (Q_ref, M_ref); omega_ref and dp_ref default to the largest
-    measured speed and |dp|; temperatures [K] default to the distinct measured ones (rounded to 0.1 K).
+    V_max [m3/rad] of the measured pump sets Q_ref, M_ref and the floors; omega_ref and dp_ref default to the largest
+    measured speed and |dp|; temperatures [K] default to the distinct measured ones (csvdata.group_by_temperature).
     Returns (PumpLossMap, report); report = {n_points, n_params, R2, RMS, worst} with entries per 'Q_S' / 'M_S'.
     """
     eps, omega, dp, T, Q, M = np.broadcast_arrays(*(np.asarray(x, float) for x in
                                                     (eps, omega, dp, T, Q_S_meas, M_S_meas)))
-    nominal, group = _group_temperatures(T, temperatures)
+    nominal, group = group_by_temperature(T, temperatures)
     shape = tuple(n + 1 for n in orders)
     n_coef = int(np.prod(shape))
     lmap = PumpLossMap(V_max=V_max, omega_ref=omega_ref or float(np.max(omega)),
