@@ -35,16 +35,41 @@ class Model:
         self._overrides: dict[str, float] = {}
 
     @classmethod
-    def load(cls, path, overrides: dict | None = None) -> "Model":
+    def load(cls, path, overrides: dict | None = None, system: str | None = None) -> "Model":
+        """Load a model YAML. `system` picks the variant of a machine file (e.g. 'dc' or 'ls')."""
         data, path = merged_model_dict(path)
-        system = build_system(data, path, overrides)
+        machine = None
+        if "builder" in data:
+            from .machines import BUILDERS
+
+            if data["builder"] not in BUILDERS:
+                raise YamlError(f"{path}: builder: unknown builder '{data['builder']}'; known: {', '.join(BUILDERS)}")
+            machine = BUILDERS[data["builder"]](data, path)
+            variant = system or machine.default_system
+            built = machine.system(variant)
+        else:
+            if system is not None:
+                raise YamlError(f"{path}: --system {system}: this model has no system variants")
+            variant = None
+            built = build_system(data, path, overrides)
         run = data.get("run") or {}
         for key in run:
             if key not in RUN_KEYS:
                 raise YamlError(f"{path}: run.{key}: unknown key; valid: {', '.join(RUN_KEYS)}")
         if "cycle" in run:
             run = {**run, "cycle": str((path.parent / run["cycle"]).resolve())}
-        return cls(system, str(path), run, data)
+        model = cls(built, str(path), run, data)
+        model.machine, model.variant = machine, variant
+        if machine is not None:
+            for key, value in (overrides or {}).items():
+                try:
+                    model.set(key, value)
+                except ModelError as exc:
+                    raise YamlError(f"--set {key}: {exc}") from None
+        return model
+
+    machine = None
+    variant = None
 
     # ------------------------------------------------------------------------------ structure
     @property
@@ -106,6 +131,8 @@ class Model:
         """Run the model on a cycle (path, Cycle or None for the model's default). Returns a Solution."""
         cycle = self.resolve_cycle(cycle)
         dae = self.dae
+        if cycle is not None and self.machine is not None:
+            cycle = self.machine.cycle_for(cycle, self.variant, dict(zip(dae.u_names, (d.unit for d in dae.u))))
         inputs = cycle.bind(dict(zip(dae.u_names, (d.unit for d in dae.u)))) if cycle else None
         t_end = t_end if t_end is not None else (cycle.duration if cycle else 1.0)
         dt = dt if dt is not None else (cycle.dt if cycle else 0.01)

@@ -19,7 +19,7 @@ components:
   load: {type: Mass, m: 1000 kg, x0: 150 mm}
   sensor: {type: PositionSensor}
   # K_pf = 2 zeta / sqrt(K_h m) with K_h ~ 3.6e7 N/m, m = 1000 kg, zeta ~ 0.3: active damping of the oil spring
-  ctrl: {type: PositionController, K_v: 10 1/s, K_pf: 3e-6 m/(s*N), A_ff: 50.27 cm2, V_max: 28 cm3/rev, n: 1500 rpm}
+  ctrl: {type: PositionController, K_v: 10 1/s, K_pf: 3e-6 m/(s*N), A_A: 50.27 cm2, V_max: 28 cm3/rev, n: 1500 rpm}
 connections:
   - [shaft.flange, pump.shaft]
   - [pump.A, cyl.A, cv_a.B, rv_a.A, cv_b.X]

@@ -10,6 +10,7 @@ from ..io.units import UnitError, to_si
 from .signals import Signal, parse_signal
 
 CYCLE_KEYS = ("name", "description", "duration", "dt", "signals", "task_space", "notes")
+# task_space: a tool path that a machine builder turns into drive signals (dcsim/machines/excavator.py)
 
 
 @dataclass

@@ -74,7 +74,7 @@ def merged_model_dict(path) -> tuple[dict, Path]:
     path = Path(path)
     data = load_yaml(path)
     for key in data:
-        if key not in MODEL_KEYS:
+        if key not in MODEL_KEYS and "builder" not in data:  # a builder validates its own sections
             raise YamlError(f"{path}: unknown top-level key '{key}'{nearest(key, MODEL_KEYS)}; valid: "
                             f"{', '.join(MODEL_KEYS)}")
     merged = {"components": {}, "connections": [], "design": {}}

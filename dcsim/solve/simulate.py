@@ -90,7 +90,10 @@ class Simulator:
             unknowns = cs.vertcat(xf, s["zs"])
             params = cs.vertcat(s["t"], xx, s["u2"], s["p"])
             res = cs.vertcat(ode[free], alg)
-            self._steady = (key, _least_squares_solver(unknowns, params, res), free, fixed)
+            newton = cs.rootfinder("steady", "newton", {"x": unknowns, "p": params, "g": res},
+                                   {"abstol": 1e-10, "max_iter": 50, "error_on_fail": False})
+            residual = cs.Function("steady_res", [unknowns, params], [res])
+            self._steady = (key, (newton, _least_squares_solver(unknowns, params, res), residual), free, fixed)
         return self._steady[1:]
 
     def out_map(self, n: int) -> cs.Function:
@@ -108,10 +111,23 @@ class Simulator:
         zs_guess = np.array([d.start for d in dae.z], dtype=float) / dae.z_nom
         if steady:
             mask = [d.steady == "free" for d in dae.x]
-            solver, free, fixed = self._steady_solver(mask)
+            (newton, least_squares, residual), free, fixed = self._steady_solver(mask)
+            zs_guess = self.consistent_algebraics(t0, xs, zs_guess, u0, p)  # Newton then starts near the manifold
             guess = np.concatenate([xs[free], zs_guess])
-            sol = solver(x0=guess, p=np.concatenate([[t0], xs[fixed], u0, p]))
-            v = np.array(sol["x"]).ravel()
+            params = np.concatenate([[t0], xs[fixed], u0, p])
+            v = np.array(newton(guess, params)).ravel()
+            r = np.array(residual(v, params)).ravel()
+            if not np.all(np.isfinite(r)) or np.max(np.abs(r), initial=0) > 1e-6:
+                v = np.array(least_squares(x0=guess, p=params)["x"]).ravel()
+                r = np.array(residual(v, params)).ravel()
+                if not np.all(np.isfinite(r)) or np.max(np.abs(r), initial=0) > 1e-4:
+                    worst = int(np.nanargmax(np.abs(r)))
+                    what = (f"the derivative of state {dae.x_names[free[worst]]}" if worst < len(free)
+                            else f"algebraic equation {worst - len(free)}")
+                    raise SimulationError(
+                        f"steady-state start did not converge at t = {t0} s: residual {abs(r[worst]):.3g} in {what}."
+                        f" Start from the start values instead (steady_start=False, CLI --no-steady) or give "
+                        f"start values closer to equilibrium.")
             xs[free] = v[: len(free)]
             zs_guess = v[len(free):]
         zs = self.consistent_algebraics(t0, xs, zs_guess, u0, p)

@@ -40,7 +40,7 @@ class ServoPump(Component):
         eps_lim = self.par("eps_max")
         target = smooth.smooth_clip(cmd.s, -eps_lim, eps_lim, 0.01)
         if self.opt("displacement") == "ideal":
-            eps = target
+            eps = self.output("eps", target, "1")
         else:
             eps = self.state("eps", "1", start=0.0, nominal=1.0)
             self.der(eps, 2 * math.pi * self.par("f_bw") * (target - eps))  # first-order adjustment system
@@ -53,7 +53,6 @@ class ServoPump(Component):
         self.eq(b.Q - (q_ideal + q_loss * (1 - w_a)), "flow B")
         torque = eps * V * dp + m_loss * smooth.smooth_sign(omega, 10.0)
         self.eq(shaft.M - torque, "torque")
-        self.output("eps", eps, "1")
         self.output("Q_ideal", q_ideal, "m3/s")
         self.output("Q_A_out", -a.Q, "m3/s")
         self.output("M", torque, "N*m")
@@ -71,5 +70,5 @@ class ServoPump(Component):
         from ...losses.pump_map import PumpLossMap
 
         loss_map = PumpLossMap.from_yaml(self.opt("loss_map")).scaled(self.value("V_max"))
-        T = self.par("T")
+        T = self.value("T")  # a number: the map's coefficients are interpolated in T at build time
         return loss_map.flow_loss(eps, omega, dp, T), loss_map.torque_loss(eps, omega, dp, T)

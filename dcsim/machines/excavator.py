@@ -1,0 +1,295 @@
+"""Build the reference excavator (seven linear drives on a planar linkage) as one System, DC or LS.
+
+The machine YAML (`models/excavator.yaml`, `builder: excavator`) holds what both systems share (mechanics, engine,
+fluid, drive list, cylinder and line data) and one section per system. Both systems are assembled from the same
+component library into one DAE each:
+
+- dc: per drive a servo pump unit (pump + pilot operated check valves + relief valves), a cylinder and a position
+  controller; all pumps on the engine shaft; one low-pressure line with one charge pump, one accumulator and one
+  low-pressure relief valve (2i + 1 hydraulic components).
+- ls: one load-sensing pump, one valve section with pressure compensator per drive, the LS signal from the highest
+  load, open loop from the cycle's desired velocities.
+
+Cycles name drive signals machine-independently: `<drive>.x_ref`, `<drive>.v_ref` (cylinder space), or give a
+`task_space:` path that inverse kinematics turns into those.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..components import COMPONENT_TYPES
+from ..components.fluid import Fluid
+from ..components.hydraulic.servo_unit import ServoPumpUnit
+from ..core.component import ModelError, System, nearest
+from ..cycles.signals import Samples
+from ..io.model_yaml import YamlError, parse_fluid
+from ..io.units import to_si
+from .excavator_geometry import load_mechanics
+from .task_space import LEVEL_SHOVEL, RedundancyRule, inverse_kinematics, lift_path
+
+SECTIONS = ("name", "description", "builder", "mechanics", "fluid", "engine", "drives", "cylinder", "dc", "ls",
+            "fuel", "run", "notes", "_base", "components", "connections", "design", "include")
+
+
+def _comp(type_name, name, values, where):
+    try:
+        return COMPONENT_TYPES[type_name](name, **values)
+    except ModelError as exc:
+        raise YamlError(f"{where}: {exc}") from None
+    except KeyError:
+        raise YamlError(f"{where}: component type '{type_name}' is not available") from None
+
+
+def _resolve(values: dict, base: Path) -> dict:
+    out = {}
+    for k, v in (values or {}).items():
+        if isinstance(v, str) and v.endswith((".yaml", ".yml", ".csv")):
+            v = str((base / v).resolve())
+        out[k] = v
+    return out
+
+
+class Excavator:
+    """The machine description shared by its DC and LS systems."""
+
+    def __init__(self, data: dict, path: Path):
+        self.path = Path(path)
+        self.base = Path(data["_base"])
+        for key in data:
+            if key not in SECTIONS:
+                raise YamlError(f"{path}: unknown top-level key '{key}'{nearest(key, SECTIONS)}")
+        self.data = data
+        self.mech = load_mechanics(self.base / data.get("mechanics", "excavator_mechanics.yaml"))
+        self.fluid: Fluid = parse_fluid(data.get("fluid"), f"{path}: fluid")
+        self.n_engine = to_si(data.get("engine", {}).get("n", "1800 rpm"), "rad/s")
+        drives = data.get("drives") or {}
+        names = self.mech.actuator_names
+        for d in drives:
+            if d not in names:
+                raise YamlError(f"{path}: drives.{d}: no such actuator in the mechanics{nearest(d, names)}; "
+                                f"actuators: {', '.join(names)}")
+        missing = [n for n in names if n not in drives]
+        if missing:
+            raise YamlError(f"{path}: drives: every actuator needs an entry; missing {missing}")
+        self.drives = drives
+
+    # ------------------------------------------------------------------------------------ shared parts
+    def static_pressures(self, i: int, p_low: float) -> tuple[float, float, float]:
+        """(p_A, p_B, F) that hold the start pose: the low side at p_low, the other carries the static force.
+
+        A start guess for the steady-state initialisation (a heavy boom must not start with a pressure spike)."""
+        F = float(np.atleast_1d(self.mech.chain.actuator_forces_static(self.mech.start_pose))[i])
+        size = self.mech.cylinders[i]
+        if F >= 0:
+            return (F + p_low * size.area_B) / size.area_A, p_low, F
+        return p_low, (p_low * size.area_A - F) / size.area_B, F
+
+    def _cylinder(self, system: System, i: int, name: str, kind: str, p_low: float = 20e5):
+        size = self.mech.cylinders[i]
+        pA0, pB0, _ = self.static_pressures(i, p_low)
+        values = {**self.fluid_defaults(("beta",)), "pA0": pA0, "pB0": pB0,
+                  **_resolve(self.data.get("cylinder"), self.base),
+                  **_resolve(self.drives[name].get("cylinder"), self.base)}
+        values.update(d_K=size.bore, d_R=size.rod, stroke=size.stroke)
+        x0 = float(self.mech.cylinder_strokes(self.mech.start_pose)[i])
+        return system.add(_comp("DifferentialCylinder", f"{name}_cyl", values, f"{self.path}: cylinder ({name})")), x0
+
+    def fluid_defaults(self, keys):
+        d = self.fluid.defaults()
+        return {k: d[k] for k in keys}
+
+    def _start_system(self, kind: str) -> System:
+        system = System(f"{self.data.get('name', 'excavator')}_{kind}")
+        system.fluid = self.fluid
+        system.add(_comp("ShaftSpeed", "engine", {"n": self.n_engine}, f"{self.path}: engine"))
+        system.add(_comp("PlanarLinkage", "arm", {"mechanics": str(self.base / self.data.get(
+            "mechanics", "excavator_mechanics.yaml")), **self.data.get("arm", {})}, f"{self.path}: mechanics"))
+        system.add(_comp("Tank", "tank", {}, f"{self.path}"))
+        return system
+
+    def reflected_mass(self, i: int) -> float:
+        """Effective mass seen by cylinder i at the start pose, 1 / (L_q M^-1 L_q^T)_ii (pairs counted apart)."""
+        ch, q = self.mech.chain, self.mech.start_pose
+        Lq, M = np.atleast_2d(ch.actuator_jacobian(q)), np.asarray(ch.mass_matrix(q))
+        return float(1.0 / (Lq @ np.linalg.solve(M, Lq.T))[i, i])
+
+    # ------------------------------------------------------------------------------------ DC
+    def dc_system(self) -> System:
+        cfg = self.data.get("dc") or {}
+        where = f"{self.path}: dc"
+        system = self._start_system("dc")
+        lp = self._low_pressure_line(system, cfg, where)
+        ctrl_cfg = dict(cfg.get("control") or {})
+        zeta = ctrl_cfg.pop("zeta", 0.3)
+        for i, name in enumerate(self.mech.actuator_names):
+            drive = self.drives[name]
+            pump_values = {**_resolve(cfg.get("pump"), self.base), "V_max": drive["V_max"]}
+            unit = system.add(ServoPumpUnit(f"{name}_unit", pump=pump_values,
+                                            check_valve=_resolve(cfg.get("check_valve"), self.base),
+                                            relief=_resolve(cfg.get("relief") or {"p_set": "350 bar"}, self.base)))
+            cyl, x0 = self._cylinder(system, i, name, "dc")
+            size = self.mech.cylinders[i]
+            # K_pf = 2 zeta / sqrt(K_h m): active damping of this drive's oil spring (see PositionController)
+            V_A = cyl.values["V_A0"] + size.area_A * x0
+            V_B = cyl.values["V_B0"] + size.area_B * (size.stroke - x0)
+            K_h = self.fluid.beta * (size.area_A ** 2 / V_A + size.area_B ** 2 / V_B)
+            m_eff = self.reflected_mass(i)
+            K_pf = 2 * zeta / math.sqrt(K_h * m_eff)
+            # the force feedback's high-pass corner sits well below the drive's own hydraulic resonance w_h: the
+            # arm's coupled modes (boom with the held intermediate boom) lie several times lower than w_h, and the
+            # damping must act there too (eigenvalues of the linearised machine: stable with w_h / 16, a growing
+            # 1.4 Hz mode with w_h / 4); in steady state it still vanishes
+            w_h = math.sqrt(K_h / m_eff)
+            tau_pf = 16.0 / w_h
+            F0 = self.static_pressures(i, 20e5)[2]
+            partner = self.partner(i)
+            share = {}
+            if partner is not None:  # left/right pair: equalise forces within tau_share (see PositionController)
+                share = {"share": "partner", "K_share": 1.0 / (2 * K_h * to_si(ctrl_cfg.get("tau_share", "0.2 s"), "s"))}
+            ctrl = {"K_pf": K_pf, "tau_pf": tau_pf, "ff_area": "load_side", "F0": F0, **share,
+                    **{k: v for k, v in ctrl_cfg.items() if k != "tau_share"}, "A_A": size.area_A, "A_B": size.area_B,
+                    "V_max": to_si(drive["V_max"], "m3/rad"), "n": self.n_engine}
+            system.add(_comp("PositionController", f"{name}_ctrl", ctrl, f"{where}.control ({name})"))
+            system.add(_comp("PositionSensor", f"{name}_sensor", {}, where))
+            system.connect(f"{name}_unit.pump.A", f"{name}_cyl.A")
+            system.connect(f"{name}_unit.pump.B", f"{name}_cyl.B")
+            system.connect(f"{name}_unit.cv_a.A", lp)
+            system.connect("engine.flange", f"{name}_unit.pump.shaft")
+            system.connect(f"{name}_cyl.rod", f"arm.{name}", f"{name}_sensor.flange")
+            system.connect(f"{name}_sensor.x", f"{name}_ctrl.x")
+            system.connect(f"{name}_cyl.F", f"{name}_ctrl.F")
+            system.connect(f"{name}_ctrl.eps_cmd", f"{name}_unit.pump.eps_cmd")
+            if partner is not None:
+                system.connect(f"{partner}_cyl.F", f"{name}_ctrl.F_partner")
+        return system
+
+    def partner(self, i: int) -> str | None:
+        """The other drive of the same group (left/right pair on one joint), if any."""
+        acts = self.mech.chain.geometry.actuators
+        group = acts[i].group
+        if group is None:
+            return None
+        others = [a.name for j, a in enumerate(acts) if j != i and a.group == group]
+        return others[0] if others else None
+
+    def _low_pressure_line(self, system: System, cfg: dict, where: str) -> str:
+        """The common low-pressure line; returns the port name of its node."""
+        lp_cfg = cfg.get("low_pressure") or {"source": {"type": "PressureSource", "p": "20 bar"}}
+        first = None
+        for name, entry in lp_cfg.items():
+            entry = dict(entry)
+            type_name = entry.pop("type")
+            comp = system.add(_comp(type_name, f"lp_{name}", {**_resolve(entry, self.base)}, f"{where}.low_pressure.{name}"))
+            if type_name == "ChargePump":
+                system.connect("engine.flange", f"{comp.name}.shaft")
+                system.connect("tank.A", f"{comp.name}.T")
+                port = f"{comp.name}.P"
+            elif type_name == "ReliefValve":
+                system.connect("tank.A", f"{comp.name}.B")
+                port = f"{comp.name}.A"
+            else:
+                port = f"{comp.name}.A"
+            if first is None:
+                first = port
+            else:
+                system.connect(first, port)
+        return first
+
+    # ------------------------------------------------------------------------------------ LS
+    def ls_system(self) -> System:
+        from .ls_builder import build_ls
+
+        return build_ls(self)
+
+    # ------------------------------------------------------------------------------------ cycles
+    def drive_inputs(self, kind: str) -> dict[str, tuple[str, str]]:
+        """Cycle signal names -> model input names for each drive."""
+        out = {}
+        for name in self.mech.actuator_names:
+            if kind == "dc":
+                out[f"{name}.x_ref"] = f"{name}_ctrl.x_ref"
+                out[f"{name}.v_ref"] = f"{name}_ctrl.v_ref"
+            else:
+                out[f"{name}.v_ref"] = f"{name}_spool.v_ref"
+                out[f"{name}.x_ref"] = None  # open loop: the LS system uses only the velocity
+        return out
+
+    def task_space_signals(self, spec: dict, duration: float, where: str) -> dict:
+        """Drive signals <drive>.x_ref / v_ref from a task-space path by inverse kinematics."""
+        keys = {"path", "height", "motion_time", "start_time", "profile", "ramp", "hold", "level", "dt"}
+        for k in spec:
+            if k not in keys:
+                raise YamlError(f"{where}.{k}: unknown task-space key{nearest(k, keys)}; valid: {', '.join(sorted(keys))}")
+        if spec.get("path", "vertical_lift") != "vertical_lift":
+            raise YamlError(f"{where}.path: only 'vertical_lift' is implemented")
+        height = to_si(spec.get("height", "7 m"), "m")
+        motion = to_si(spec.get("motion_time", duration), "s")
+        t0 = to_si(spec.get("start_time", 0.0), "s")
+        dt = to_si(spec.get("dt", "5 ms"), "s")
+        rule = RedundancyRule(tuple(spec.get("hold", LEVEL_SHOVEL.held_joints)), spec.get("level", LEVEL_SHOVEL.level_body))
+        t = np.arange(0.0, duration + 0.5 * dt, dt)
+        start_xy = self.mech.chain.tool_point(self.mech.start_pose)
+        path = lift_path(np.clip(t - t0, 0.0, None), start_xy, height, motion, spec.get("profile", "raised_cosine"),
+                         to_si(spec.get("ramp", "2 s"), "s"))
+        ik = inverse_kinematics(self.mech, t, path, rule)
+        signals = {}
+        for i, name in enumerate(self.mech.actuator_names):
+            signals[f"{name}.x_ref"] = Samples(t, ik["x"][:, i], ik["xd"][:, i])
+            signals[f"{name}.v_ref"] = Samples(t, ik["xd"][:, i])
+        signals["_ik"] = ik
+        return signals
+
+    # ------------------------------------------------------------------------------------ model hooks
+    default_system = "dc"
+
+    def system(self, kind: str) -> System:
+        builders = {"dc": self.dc_system, "ls": self.ls_system}
+        if kind not in builders:
+            raise YamlError(f"{self.path}: --system {kind}: expected one of {', '.join(builders)}")
+        return builders[kind]()
+
+    def cycle_for(self, cycle, kind: str, input_units: dict):
+        """A cycle written in drive names (or task space) -> a Cycle over this system's inputs.
+
+        Drives the cycle does not move are held at their start stroke (x_ref constant, v_ref = 0).
+        """
+        from ..cycles.cycle import Cycle
+        from ..cycles.signals import Constant, parse_signal
+
+        mapping = self.drive_inputs(kind)
+        drive_signals: dict = {}
+        if cycle.raw.get("task_space"):
+            drive_signals.update(self.task_space_signals(cycle.raw["task_space"], cycle.duration,
+                                                         f"{cycle.source}: task_space"))
+        self.last_ik = drive_signals.pop("_ik", None)
+        raw = cycle.raw_signals
+        units = {name: "m" if name.endswith(".x_ref") else "m/s" for name in mapping}
+
+        def resolve(name, where):
+            if name in drive_signals:
+                return drive_signals[name]
+            if name not in raw:
+                raise YamlError(f"{where}: no signal '{name}'{nearest(name, list(raw) + list(drive_signals))}")
+            unit = units.get(name) or input_units.get(name)
+            drive_signals[name] = parse_signal(raw[name], unit, f"{cycle.source}: signals.{name}", resolve)
+            return drive_signals[name]
+
+        for name in raw:
+            if name not in mapping and name not in input_units:
+                valid = list(mapping) + list(input_units)
+                raise YamlError(f"{cycle.source}: signals.{name}: neither a drive signal nor a model input"
+                                f"{nearest(name, valid)}; drive signals look like 'boom_left.x_ref'")
+            resolve(name, f"{cycle.source}: signals")
+        x0 = self.mech.cylinder_strokes(self.mech.start_pose)
+        for i, drive in enumerate(self.mech.actuator_names):
+            drive_signals.setdefault(f"{drive}.x_ref", Constant(float(x0[i])))
+            drive_signals.setdefault(f"{drive}.v_ref", Constant(0.0))
+        final = {}
+        for name, sig in drive_signals.items():
+            target = mapping.get(name, name)
+            if target is not None and target in input_units:
+                final[target] = sig
+        return Cycle(cycle.name, cycle.duration, cycle.dt, {}, cycle.source, cycle.description, final, cycle.raw)
