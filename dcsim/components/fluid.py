@@ -39,3 +39,59 @@ class Fluid:
     def defaults(self) -> dict:
         """Values handed to components that declare these parameters."""
         return {"beta": self.beta, "rho": self.rho, "mu": self.mu(), "T": self.T}
+
+
+# ----------------------------------------------------------------------------------------------- bulk modulus
+# Option and parameters that a component with compressible oil volumes (Volume, DifferentialCylinder) adds to its
+# own `options` / `params`, so that every such component offers the same choice under the same names.
+P_ATM = 101325.0  # Pa, the absolute pressure at which the air fraction x_air is given
+
+def _bulk_declarations():
+    from ..core.component import Option, Param
+
+    option = {"bulk_modulus": Option("constant", "oil bulk modulus: 'constant' beta, or 'entrained_air' (beta "
+                                     "falls at low pressure with the air fraction x_air)",
+                                     ("constant", "entrained_air"))}
+    params = {
+        "x_air": Param("1", 0.0, "entrained (undissolved) air volume fraction at atmospheric pressure "
+                                 "(bulk_modulus: entrained_air)", bounds=(0.0, 0.5)),
+        "n_air": Param("1", 1.0, "polytropic exponent of the air bubbles: 1 isothermal .. 1.4 adiabatic",
+                       bounds=(1.0, 1.4)),
+        "p_atm": Param("Pa", P_ATM, "atmospheric pressure (model pressures are gauge)"),
+    }
+    return option, params
+
+
+BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS = _bulk_declarations()
+
+
+def bulk_modulus_entrained_air(p, beta_L, x_air, n_air=1.0, p_atm=P_ATM, p_abs_min=0.05e5):
+    """Effective bulk modulus [Pa] of oil with entrained air at gauge pressure p [Pa] (numpy or CasADi).
+
+    The standard model (Merritt; also the basis of Simscape's isothermal/polytropic air option): a mixture of
+    liquid of bulk modulus beta_L with air bubbles that occupy the volume fraction x_air at atmospheric pressure
+    and follow p V^n_air = const. With the air-to-liquid volume ratio R(p) = x_r (p_atm / p_abs)^(1 / n_air),
+    x_r = x_air / (1 - x_air), the mixture's -V dp/dV is
+
+        beta_eff(p) = beta_L (1 + R) / (1 + R beta_L / (n_air p_abs))
+
+    beta_eff -> beta_L at high pressure and falls by orders of magnitude near atmospheric pressure. The absolute
+    pressure p_abs = p + p_atm is kept above p_abs_min by a smooth max (a cavitating node would otherwise divide by
+    zero); x_air = 0 gives beta_L exactly.
+    """
+    from . import smooth
+
+    p_abs = smooth.smooth_max(p + p_atm, p_abs_min, 0.2 * p_abs_min)
+    x_r = x_air / (1.0 - x_air)
+    R = x_r * (p_atm / p_abs) ** (1.0 / n_air)
+    return beta_L * (1.0 + R) / (1.0 + R * beta_L / (n_air * p_abs))
+
+
+def effective_bulk_modulus(comp, p):
+    """The bulk modulus a component with the BULK_MODULUS_OPTION uses at pressure p (its parameter 'beta' is the
+    liquid's). Energy: the component stores p V / beta_eff(p) dp/dt, the same beta_eff as in its dp/dt, so the
+    ledger closes exactly with either option."""
+    beta = comp.par("beta")
+    if comp.opt("bulk_modulus") == "constant":
+        return beta
+    return bulk_modulus_entrained_air(p, beta, comp.par("x_air"), comp.par("n_air"), comp.par("p_atm"))

@@ -90,9 +90,24 @@ class Simulator:
             unknowns = cs.vertcat(xf, s["zs"])
             params = cs.vertcat(s["t"], xx, s["u2"], s["p"])
             res = cs.vertcat(ode[free], alg)
-            newton = cs.rootfinder("steady", "newton", {"x": unknowns, "p": params, "g": res},
-                                   {"abstol": 1e-10, "max_iter": 50, "error_on_fail": False})
+            plain = cs.rootfinder("steady", "newton", {"x": unknowns, "p": params, "g": res},
+                                  {"abstol": 1e-10, "max_iter": 50, "error_on_fail": False})
+            # a full Newton step can overshoot from a start far from equilibrium (a saturated controller, a
+            # closed valve); KINSOL's line search then still finds the root
+            searched = cs.rootfinder("steady_ls", "kinsol", {"x": unknowns, "p": params, "g": res},
+                                     {"strategy": "linesearch", "abstol": 1e-8, "max_iter": 200,
+                                      "error_on_fail": False, "disable_internal_warnings": True})
             residual = cs.Function("steady_res", [unknowns, params], [res])
+
+            def newton(guess, prm):
+                v = plain(guess, prm)
+                r = np.array(residual(v, prm)).ravel()
+                if np.all(np.isfinite(r)) and np.max(np.abs(r), initial=0) <= 1e-6:
+                    return v
+                w = searched(guess, prm)
+                r_w = np.array(residual(w, prm)).ravel()
+                better = np.all(np.isfinite(r_w)) and not np.max(np.abs(r_w)) > np.max(np.abs(r), initial=0)
+                return w if better else v
             self._steady = (key, (newton, _least_squares_solver(unknowns, params, res), residual), free, fixed)
         return self._steady[1:]
 

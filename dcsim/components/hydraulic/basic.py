@@ -8,25 +8,35 @@ from __future__ import annotations
 from ...core.component import Component, Param
 from ...core.ports import HYDRAULIC, ROTATIONAL
 from .. import smooth
+from ..fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus
 
 
 class Volume(Component):
-    """A fixed oil volume with a pressure state: dp/dt = beta / V * sum(Q in)."""
+    """A fixed oil volume with a pressure state: dp/dt = beta_eff(p) / V * sum(Q in).
+
+    Option bulk_modulus: 'constant' (beta_eff = beta) or 'entrained_air' (fluid.bulk_modulus_entrained_air with
+    the air fraction x_air at atmospheric pressure). Stored power p V / beta_eff dp/dt = p * sum(Q in) exactly.
+    """
 
     params = {
         "V": Param("m3", doc="oil volume", bounds=(1e-9, None)),
-        "beta": Param("Pa", doc="effective bulk modulus", bounds=(1e6, None)),
+        "beta": Param("Pa", doc="effective bulk modulus (of the liquid, with entrained_air)", bounds=(1e6, None)),
         "p0": Param("Pa", 1e5, "initial pressure"),
+        **BULK_MODULUS_PARAMS,
     }
+    options = {**BULK_MODULUS_OPTION}
     ports_doc = {"A": "hydraulic port"}
 
     def build(self):
-        V, beta = self.par("V"), self.par("beta")
+        V = self.par("V")
         p = self.state("p", "Pa", start=self.par("p0"), nominal=1e7)
+        beta = effective_bulk_modulus(self, p)
         a = self.port("A", HYDRAULIC, p=p)
         dp = beta / V * a.Q
         self.der(p, dp)
         self.stored("compression", p * V / beta * dp)
+        if self.opt("bulk_modulus") != "constant":
+            self.output("beta_eff", beta, "Pa")
 
 
 class Orifice(Component):

@@ -6,8 +6,24 @@ Chamber volumes change with stroke: V_A = V_A0 + A_A x, V_B = V_B0 + A_B (stroke
 The rod port force F is the force the load exerts on the rod (positive along +x, into the component).
 
 Options
-- friction: 'none' or 'stribeck' (Eq. 4 smoothed by Eq. 5)
-- leakage: 'none' or 'gap' (Eq. 6-7, piston seal gap from the viscous friction coefficient)
+- friction: 'none' or 'stribeck': F_R = f_v v + sign(v) (F_C + F_H exp(-c_H |v|))  (Eq. 4), with
+  sign(v) -> tanh(gamma v) and |v| -> v tanh(gamma v)  (Eq. 5); dcsim.losses.friction.stribeck_smooth.
+- leakage: 'none' or 'gap': seal gap height from the viscous friction coefficient, f_v = pi d_K l_G mu / h
+  (Eq. 6), and the gap flow from A to B  Q_L = pi d_K h / 2 (v + h^2 / (6 l_G mu) (p_A - p_B))  (Eq. 7);
+  dcsim.losses.friction.gap_height / gap_leakage. f_v is needed by 'gap' even with friction 'none'.
+- end_stops: 'none' or 'smooth': a stiff spring-damper acting beyond x = 0 and x = stroke. Penetrations
+  s_0 = smooth_pos(-x, w_stop), s_1 = smooth_pos(x - stroke, w_stop) (softplus over w_stop, so contact starts
+  about 5 w_stop before the geometric end) give the spring force k_stop (s_0 - s_1) on the piston; the damping
+  force -d_stop v acts inside the contact zones, weighted by s / (s + w_stop) for each stop (exponentially
+  zero away from the stops, 1 deep in contact).
+  Defaults: k_stop = 1e9 N/m (0.1 mm under 100 kN), d_stop = 1e6 N s/m (damping ratio d / (2 sqrt(k m)) ~ 0.5 for
+  1 t), w_stop = 0.1 mm. The spring energy is stored (label 'end_stop'), the damping power is loss kind
+  'cylinder'.
+- bulk_modulus: 'constant' or 'entrained_air' (dcsim.components.fluid), for both chambers.
+
+Energy (Eq. 8, with the chamber pressures, so no line-loss correction is needed): loss 'cylinder' =
+F_R v + Q_L (p_A - p_B) + d_stop-damping power; stored = compression of both chambers + end-stop spring;
+power out = rod power -F_rod v delivered to the load. Net port power in = out + losses + stored, exactly.
 """
 from __future__ import annotations
 
@@ -16,6 +32,7 @@ import math
 from ...core.component import Component, Option, Param
 from ...core.ports import HYDRAULIC, SIGNAL, TRANSLATIONAL
 from .. import smooth
+from ..fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus
 
 
 class DifferentialCylinder(Component):
@@ -28,10 +45,27 @@ class DifferentialCylinder(Component):
         "beta": Param("Pa", 1.4e9, "effective bulk modulus"),
         "pA0": Param("Pa", 20e5, "initial pressure in A"),
         "pB0": Param("Pa", 20e5, "initial pressure in B"),
+        # friction: stribeck (Eq. 4-5)
+        "f_v": Param("N*s/m", 5e3, "viscous friction coefficient (Eq. 4; also sets the gap height, Eq. 6)",
+                     bounds=(1e-6, None)),
+        "F_C": Param("N", 500.0, "Coulomb friction force (Eq. 4)", bounds=(0, None)),
+        "F_H": Param("N", 500.0, "static friction force above Coulomb (Eq. 4)", bounds=(0, None)),
+        "c_H": Param("s/m", 50.0, "decay of the static friction with speed (Eq. 4)", bounds=(0, None)),
+        "gamma": Param("s/m", 1000.0, "sign smoothing of Eq. 5, tanh(gamma v)", bounds=(1.0, None)),
+        # leakage: gap (Eq. 6-7)
+        "l_G": Param("m", 0.02, "total seal gap length (Eq. 6-7)", bounds=(1e-6, None)),
+        "mu": Param("Pa*s", 0.04, "dynamic oil viscosity (Eq. 6-7)", bounds=(1e-6, None)),
+        # end stops
+        "k_stop": Param("N/m", 1e9, "end-stop stiffness", bounds=(0, None)),
+        "d_stop": Param("N*s/m", 1e6, "end-stop damping inside the contact zone", bounds=(0, None)),
+        "w_stop": Param("m", 1e-4, "end-stop smoothing width (softplus of the penetration)", bounds=(1e-9, None)),
+        **BULK_MODULUS_PARAMS,
     }
     options = {
         "friction": Option("none", "friction model", ("none", "stribeck")),
         "leakage": Option("none", "internal leakage model", ("none", "gap")),
+        "end_stops": Option("none", "end stops at x = 0 and x = stroke", ("none", "smooth")),
+        **BULK_MODULUS_OPTION,
     }
     ports_doc = {"A": "piston-side chamber", "B": "rod-side (annulus) chamber", "rod": "rod (stroke x, velocity v)",
                  "F": "hydraulic force p_A A_A - p_B A_B (signal out)"}
@@ -42,7 +76,6 @@ class DifferentialCylinder(Component):
         return A_A, A_B
 
     def build(self):
-        beta = self.par("beta")
         pA = self.state("pA", "Pa", start=self.par("pA0"), nominal=1e7)
         pB = self.state("pB", "Pa", start=self.par("pB0"), nominal=1e7)
         a, b = self.port("A", HYDRAULIC, p=pA), self.port("B", HYDRAULIC, p=pB)
@@ -51,26 +84,63 @@ class DifferentialCylinder(Component):
         A_A, A_B = self.areas()
         V_A = self.par("V_A0") + A_A * x
         V_B = self.par("V_B0") + A_B * (self.par("stroke") - x)
+        beta_A, beta_B = effective_bulk_modulus(self, pA), effective_bulk_modulus(self, pB)
         q_leak = self.leakage(v, pA, pB)  # from A to B across the piston
-        dpA = beta / V_A * (a.Q - A_A * v - q_leak)
-        dpB = beta / V_B * (b.Q + A_B * v + q_leak)
+        dpA = beta_A / V_A * (a.Q - A_A * v - q_leak)
+        dpB = beta_B / V_B * (b.Q + A_B * v + q_leak)
         self.der(pA, dpA)
         self.der(pB, dpB)
         f_fric = self.friction(v)
+        f_spring, f_damp = self.end_stop(x, v)
+        f_stop = f_spring + f_damp
         f_hyd = pA * A_A - pB * A_B
-        self.eq(rod.F + f_hyd - f_fric, "piston force balance")  # massless piston
+        self.eq(rod.F + f_hyd - f_fric + f_stop, "piston force balance")  # massless piston
         self.output("F_hyd", f_hyd, "N")
         self.port("F", SIGNAL, s=f_hyd)  # hydraulic force signal for a controller
         self.output("F_friction", f_fric, "N")
         self.output("Q_leak", q_leak, "m3/s")
         self.output("alpha", A_B / A_A, "1")
-        self.power_out("actuator_out", (f_hyd - f_fric) * v)  # rod power delivered to the load (Eq. 14 P_e)
-        if self.opt("friction") != "none" or self.opt("leakage") != "none":
-            self.loss("cylinder", f_fric * v + q_leak * (pA - pB))  # Eq. 8
-        self.stored("compression", pA * V_A / beta * dpA + pB * V_B / beta * dpB)
+        self.output("Q_diff", (A_A - A_B) * v, "m3/s")  # differential flow (1 - alpha) A_K xdot
+        if self.opt("end_stops") != "none":
+            self.output("F_stop", f_stop, "N")
+            self.stored("end_stop", -f_spring * v)  # conservative spring: -F v = dE/dt
+        # rod power delivered to the load (Eq. 14 P_e): -F_rod v = (f_hyd - f_fric + f_stop) v
+        self.power_out("actuator_out", (f_hyd - f_fric + f_stop) * v)
+        if self.opt("friction") != "none" or self.opt("leakage") != "none" or self.opt("end_stops") != "none":
+            self.loss("cylinder", f_fric * v + q_leak * (pA - pB) - f_damp * v)  # Eq. 8 (+ end-stop damping)
+        self.stored("compression", pA * V_A / beta_A * dpA + pB * V_B / beta_B * dpB)
+        if self.opt("bulk_modulus") != "constant":
+            self.output("beta_A", beta_A, "Pa")
+            self.output("beta_B", beta_B, "Pa")
 
     def friction(self, v):
-        return 0.0
+        """Friction force F_R on the piston against positive v [N] (Eq. 4 smoothed by Eq. 5)."""
+        if self.opt("friction") == "none":
+            return 0.0
+        from ...losses.friction import stribeck_smooth
+
+        return stribeck_smooth(v, self.par("f_v"), self.par("F_C"), self.par("F_H"), self.par("c_H"),
+                               self.par("gamma"))  # Eq. 4 + 5
 
     def leakage(self, v, pA, pB):
-        return 0.0
+        """Internal leakage Q_L from A to B [m3/s] through the seal gap (Eq. 6-7)."""
+        if self.opt("leakage") == "none":
+            return 0.0
+        from ...losses.friction import gap_height, gap_leakage
+
+        d_K, l_G, mu = self.par("d_K"), self.par("l_G"), self.par("mu")
+        h = gap_height(self.par("f_v"), d_K, l_G, mu)  # Eq. 6
+        self.output("h_gap", h, "m")
+        return gap_leakage(v, pA, pB, d_K, h, l_G, mu)  # Eq. 7
+
+    def end_stop(self, x, v):
+        """(spring force, damping force) of the end stops on the piston, positive along +x [N]."""
+        if self.opt("end_stops") == "none":
+            return 0.0, 0.0
+        k, d, w = self.par("k_stop"), self.par("d_stop"), self.par("w_stop")
+        s0 = smooth.smooth_pos(-x, w)  # penetration beyond the retracted end
+        s1 = smooth.smooth_pos(x - self.par("stroke"), w)  # beyond the extended end
+        f_spring = k * (s0 - s1)
+        engaged = s0 / (s0 + w) + s1 / (s1 + w)  # 0 (exponentially) outside, 1 deep in contact
+        self.output("stop_penetration", s0 + s1, "m")
+        return f_spring, -d * engaged * v

@@ -27,6 +27,7 @@ class PilotCheckValve(Component):
         "ratio": Param("1", 3.0, "pilot area ratio (pilot piston / seat)"),
         "width": Param("Pa", 0.5e5, "smoothing width of the normal-direction opening"),
         "pilot_width": Param("Pa", 2e5, "smoothing width of the pilot opening"),
+        "T": Param("K", 313.15, "oil temperature (selects the fitted characteristic; fixed at build time)"),
     }
     options = {"characteristic": Option("linear", "pressure-flow characteristic", ("linear", "fitted")),
                "data": Option(None, "YAML file of a fitted check valve characteristic")}
@@ -52,10 +53,12 @@ class PilotCheckValve(Component):
         G, p_open, w = self.par("G"), self.par("p_open"), self.par("width")
         if self.opt("characteristic") == "linear":
             return G * smooth.smooth_pos(dp - p_open, w), G * dp
-        from ...losses.check_valve import CheckValveCharacteristic
+        from ...losses.check_valve import CheckValveCurve
 
-        cv = CheckValveCharacteristic.from_yaml(self.opt("data"))
-        return cv.flow_normal(dp), cv.flow_reverse(dp)
+        cv = CheckValveCurve.from_yaml(self.opt("data"))
+        T = self.value("T")  # a number: the curve's coefficients are interpolated at build time
+        # flow_reverse(dp', T) is the odd flow B_E -> A_E for dp' = p_B - p_A, so A -> B flow is flow_reverse(dp)
+        return cv.flow_normal(dp, T), cv.flow_reverse(dp, T)
 
 
 class ReliefValve(Component):
@@ -78,3 +81,51 @@ class ReliefValve(Component):
         self.eq(a.Q + b.Q, "no storage")
         self.output("Q", q, "m3/s")
         self.loss("relief", q * dp)
+
+
+class ShutOffValve(Component):
+    """Shut-off valve (Fig. 1 item 6): a 2/2 valve between a pump port (A) and a cylinder chamber (B) that holds the
+    load on engine or pump failure.
+
+    Flow A -> B, a turbulent orifice of opening s (0 closed .. 1 fully open) in parallel with a tiny laminar leak:
+
+        Q = s Cd A_max sqrt(2 / rho) reg_sqrt(dp, dp_lin) + G_leak dp
+
+    The opening s comes from the parameter `open` (actuation: parameter, default 1 = open) or from the cycle input
+    `<name>.open` (actuation: input), which is then a time signal the cycle must give (an input the cycle leaves out
+    is 0 = closed). s is used as given: keep the signal within 0..1 (a smooth ramp, not a step).
+
+    Open-loop mode (the paper: "a simple open loop operation of the actuator can be realized by the help of this
+    valve"). In dcsim this means: the servo pump runs at a fixed, commanded displacement (a SignalSource on
+    eps_cmd, or a PositionController with K_v = 0 and K_pf = 0, i.e. pure velocity feedforward), and the
+    shut-off valve meters the flow: partly open, it is a throttle in series with the pump, so the actuator speed
+    follows the valve opening and the load (the pump's surplus goes over the relief valve), and closed it holds
+    the load with the pump stopped or failed, leaking only G_leak dp. With the valve fully open the pressure drop
+    is small and the drive is displacement controlled as usual. Loss kind 'shut_off'.
+    """
+
+    params = {
+        "A_max": Param("m2", 1.5e-4, "opening area when fully open (NG10: about 1.5 cm2)", bounds=(0, None)),
+        "Cd": Param("1", 0.7, "discharge coefficient"),
+        "rho": Param("kg/m3", 860.0, "oil density"),
+        "dp_lin": Param("Pa", 0.2e5, "pressure drop below which the orifice law turns laminar (regularisation)"),
+        "G_leak": Param("m3/s/Pa", 1e-6 / 60 / 1e7, "leakage conductance when closed (1 mL/min at 100 bar)",
+                        bounds=(0, None)),
+        "open": Param("1", 1.0, "opening 0..1 (actuation: parameter)"),
+    }
+    options = {"actuation": Option("parameter", "where the opening comes from: the parameter 'open' or a cycle "
+                                                "input '<name>.open'", ("parameter", "input"))}
+    ports_doc = {"A": "pump side", "B": "cylinder chamber side"}
+
+    def build(self):
+        a, b = self.port("A", HYDRAULIC), self.port("B", HYDRAULIC)
+        s = self.par("open") if self.opt("actuation") == "parameter" else self.input("open", "1", nominal=1.0)
+        dp = a.p - b.p
+        k = self.par("Cd") * self.par("A_max") * smooth.sqrt(2 / self.par("rho"))
+        q = s * k * smooth.reg_sqrt(dp, self.par("dp_lin")) + self.par("G_leak") * dp
+        self.eq(a.Q - q, "valve flow")
+        self.eq(a.Q + b.Q, "no storage")
+        self.output("Q", q, "m3/s")
+        self.output("dp", dp, "Pa")
+        self.output("opening", s, "1")
+        self.loss("shut_off", q * dp)

@@ -1,0 +1,88 @@
+"""Charge pump (Fig. 1 item 4): a fixed-displacement pump on the common shaft that feeds the low-pressure line from
+the tank, making up the servo pump's leakage and, with the accumulator, the cylinder's differential flow.
+
+Ideal delivery eps V omega from port S (suction, tank) to port P (pressure, low-pressure line); dp = p_P - p_S.
+Losses (Eq. 12):  P_SCP = Q_SCP dp + M_SCP 2 pi n, loss kind 'charge_pump'.
+
+Option losses
+- 'constant' (the paper: the charge pressure is nearly constant, so constant losses at the oil temperature):
+      Q_SCP = Q_S tanh(dp / 1 bar),   M_SCP = M_S tanh(omega / 1 rad/s)
+  The tanh only makes the leakage run from the high to the low side and the drag oppose rotation; for dp above a
+  few bar and any running speed they are the constants Q_S and M_S. eps = 1 (full displacement).
+- 'pressure_compensated': a compensator reduces the displacement above the setting p_comp, so the pump delivers
+  only what the low-pressure line takes:
+      eps = smooth_clip((p_comp + dp_band - p_P) / dp_band, eps_min, 1)
+  (full displacement up to p_comp, zero at p_comp + dp_band; the compensator is taken as fast, i.e. static).
+  Its losses depend on pressure and displacement through a small polynomial, normalised so that it equals the
+  constant model at full displacement and dp = p_ref:
+      Q_SCP = Q_S (dp / p_ref)                                     (laminar gap leakage ~ dp, not eps)
+      M_SCP = M_S (m_0 + m_e eps + m_p dp / p_ref + m_ep eps dp / p_ref) tanh(omega / 1 rad/s)
+  with m_0 = 0.3 (churning, bearing drag), m_e = 0.2, m_p = 0.1, m_ep = 0.4 (Coulomb friction of the
+  displacement-carrying parts grows with eps dp); m_0 + m_e + m_p + m_ep = 1. These coefficients are assumptions
+  of dcsim (no measured charge pump map is published); swap them by parameter.
+- 'none': ideal, lossless.
+
+Energy: the shaft torque M = eps V dp + M_SCP (the ShaftSpeed counts the input), hydraulic power out
+(Q_P_out p_P - Q_S_in p_S); loss = M omega - hydraulic power = Q_SCP dp + M_SCP omega exactly.
+"""
+from __future__ import annotations
+
+from ...core.component import Component, Option, Param
+from ...core.ports import HYDRAULIC, ROTATIONAL
+from .. import smooth
+
+
+class ChargePump(Component):
+    params = {
+        "V": Param("m3/rad", doc="displacement (design variable candidate)", bounds=(0, None)),
+        "Q_S": Param("m3/s", 0.0, "volumetric loss Q_SCP (at p_ref for pressure_compensated)", bounds=(0, None)),
+        "M_S": Param("N*m", 0.0, "torque loss M_SCP (at full displacement and p_ref for pressure_compensated)",
+                     bounds=(0, None)),
+        "p_comp": Param("Pa", 25e5, "compensator setting (pressure_compensated)"),
+        "dp_band": Param("Pa", 2e5, "pressure rise from full to zero displacement (pressure_compensated)",
+                         bounds=(1e3, None)),
+        "eps_min": Param("1", 0.0, "minimum displacement fraction (pressure_compensated)", bounds=(0, 1)),
+        "p_ref": Param("Pa", 25e5, "reference pressure of the loss polynomial (pressure_compensated)",
+                       bounds=(1e3, None)),
+        "m_0": Param("1", 0.3, "torque loss polynomial: constant part"),
+        "m_e": Param("1", 0.2, "torque loss polynomial: eps part"),
+        "m_p": Param("1", 0.1, "torque loss polynomial: dp / p_ref part"),
+        "m_ep": Param("1", 0.4, "torque loss polynomial: eps dp / p_ref part"),
+    }
+    options = {"losses": Option("constant", "loss model (Eq. 12)", ("none", "constant", "pressure_compensated"))}
+    ports_doc = {"S": "suction (tank)", "P": "pressure port (low-pressure line)", "shaft": "drive shaft"}
+
+    def build(self):
+        s, pp = self.port("S", HYDRAULIC), self.port("P", HYDRAULIC)
+        shaft = self.port("shaft", ROTATIONAL)
+        omega = shaft.omega
+        dp = pp.p - s.p
+        mode = self.opt("losses")
+        run = smooth.tanh(omega / 1.0)
+        if mode == "pressure_compensated":
+            band = self.par("dp_band")
+            eps = smooth.smooth_clip((self.par("p_comp") + band - pp.p) / band, self.par("eps_min"), 1.0, 0.02)
+            rel = dp / self.par("p_ref")
+            q_loss = self.par("Q_S") * rel
+            m_loss = self.par("M_S") * (self.par("m_0") + self.par("m_e") * eps + self.par("m_p") * rel
+                                        + self.par("m_ep") * eps * rel) * run
+        else:
+            eps = 1.0
+            if mode == "constant":
+                q_loss = self.par("Q_S") * smooth.tanh(dp / 1e5)
+                m_loss = self.par("M_S") * run
+            else:
+                q_loss, m_loss = 0.0, 0.0
+        q_ideal = eps * self.par("V") * omega
+        q_out = q_ideal - q_loss
+        self.eq(pp.Q + q_out, "delivery")  # flow leaves P
+        self.eq(s.Q - q_out, "suction")  # the leakage returns inside the pump: what leaves P enters S
+        torque = eps * self.par("V") * dp + m_loss
+        self.eq(shaft.M - torque, "torque")
+        self.output("Q_out", q_out, "m3/s")
+        self.output("Q_ideal", q_ideal, "m3/s")
+        self.output("Q_S", q_loss, "m3/s")
+        self.output("eps", eps, "1")
+        self.output("M", torque, "N*m")
+        if mode != "none":
+            self.loss("charge_pump", q_loss * dp + m_loss * omega)  # Eq. 12
