@@ -6,7 +6,7 @@
 name: lift_7m
 description: Shovel lifted vertically 7 m in 10 s (paper Fig. 7)
 duration: 10 s
-dt: 10 ms
+dt: 20 ms                      # output step: Fig. 7 resolution; the IDAS step is set by the error test
 task_space:
   path: vertical_lift
   height: 7 m

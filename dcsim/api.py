@@ -101,6 +101,8 @@ class Model:
         if param in comp.params:
             comp.set(param, value)
             self._overrides[key] = comp.values[param]
+            if param in comp.structural:
+                self._dae = None  # a value frozen at build time (a loss-map temperature): rebuild
         elif param in comp.options:
             comp.option_values[param] = value
             self._dae = None  # an option changes the equations
@@ -159,8 +161,9 @@ class Model:
         return f"<b>{html.escape(self.name)}</b> ({html.escape(self.source)})<table>{rows}</table>"
 
 
-def load_model(path, overrides: dict | None = None) -> Model:
-    return Model.load(path, overrides)
+def load_model(path, overrides: dict | None = None, system: str | None = None) -> Model:
+    """Load a model YAML; `system` picks a machine file's variant ('dc' or 'ls' for models/excavator.yaml)."""
+    return Model.load(path, overrides, system)
 
 
 __all__ = ["Model", "load_model", "SimulationError", "ModelError", "Cycle"]

@@ -24,9 +24,9 @@ def _parse_sets(items) -> dict:
 
 def _progress(t, t_end):
     sys.stderr.write(f"\r  t = {t:7.3f} / {t_end:.3f} s")
-    sys.stderr.flush()
-    if t >= t_end - 1e-12:
+    if t >= t_end - 1e-9:
         sys.stderr.write("\n")
+    sys.stderr.flush()
 
 
 def cmd_run(args) -> int:
@@ -34,7 +34,7 @@ def cmd_run(args) -> int:
     from .io.results import write_json, write_run
     from .solve.simulate import SimulationError
 
-    model = Model.load(args.model, _parse_sets(args.set))
+    model = Model.load(args.model, _parse_sets(args.set), system=args.system)
     cycle = model.resolve_cycle(args.cycle)
     out = Path(args.out or Path("results") / f"{model.name}_{cycle.name if cycle else 'free'}")
     print(f"dcsim run: model {args.model}, cycle {cycle.source if cycle else 'none'} -> {out}/")
@@ -64,15 +64,34 @@ def cmd_run(args) -> int:
 def cmd_check(args) -> int:
     from .api import Model
 
+    from .io.model_yaml import load_yaml
+
     status = 0
+    targets = []
     for path in args.models:
+        data = load_yaml(path)
+        if set(data) == {"mechanics"}:
+            targets.append((path, "mechanics"))
+        elif "builder" in data and args.system is None:  # a machine file: check every system it builds
+            targets += [(path, kind) for kind in ("dc", "ls")]
+        else:
+            targets.append((path, args.system))
+    for path, system in targets:
+        label = f"{path}" + (f" [{system}]" if system else "")
         try:
-            report = Model.load(path, _parse_sets(args.set)).check()
-        except ModelError as exc:
-            print(f"FAIL {path}: {exc}")
+            if system == "mechanics":
+                from .machines.excavator_geometry import load_mechanics
+
+                mech = load_mechanics(path)
+                print(f"OK   {label}: {mech.chain.n} joints, {len(mech.actuator_names)} actuators, start pose inside "
+                      f"every stroke; joint limits from the end stops")
+                continue
+            report = Model.load(path, _parse_sets(args.set), system=system).check()
+        except (ModelError, ValueError) as exc:
+            print(f"FAIL {label}: {exc}")
             status = 1
             continue
-        print(f"OK   {path}: {report['states']} states, {report['algebraics']} algebraics, "
+        print(f"OK   {label}: {report['states']} states, {report['algebraics']} algebraics, "
               f"{report['equations']} equations, {report['aliases_removed']} aliases removed, "
               f"{report['inputs']} inputs, {report['parameters']} parameters, index 1: {report['index1']} "
               f"(structural rank {report['structural_rank']} of {report['algebraics']})")
@@ -111,6 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="output folder (default results/<model>_<cycle>)")
     r.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE", help="override a parameter, e.g. "
                    "--set 'cyl.d_K=90 mm' (repeatable)")
+    r.add_argument("--system", help="variant of a machine file: dc or ls (models/excavator.yaml)")
     r.add_argument("--no-steady", action="store_true", help="start from the start values, not a steady state")
     r.add_argument("--quiet", action="store_true", help="no progress output")
     r.set_defaults(func=cmd_run)
@@ -118,6 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser("check", help="structural report: states, algebraics, aliases, index-1 verdict, scales")
     c.add_argument("models", nargs="+", help="model YAML files")
     c.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE")
+    c.add_argument("--system", help="variant of a machine file: dc or ls")
     c.add_argument("--verbose", "-v", action="store_true", help="list the nominal scale of every unknown")
     c.add_argument("--json", action="store_true", help="print the report as JSON")
     c.set_defaults(func=cmd_check)

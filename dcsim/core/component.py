@@ -192,6 +192,7 @@ class Component:
     # -------------------------------------------------------- declarations
     def _reset_declarations(self):
         self._build_connections = []
+        self.structural: set[str] = set()
         self.states: list[Decl] = []
         self.algebraics: list[Decl] = []
         self.inputs: list[Decl] = []
@@ -223,7 +224,10 @@ class Component:
         return self.option_values[name]
 
     def value(self, name: str) -> float:
-        """The numeric value of a parameter, for structural decisions taken at build time."""
+        """The numeric value of a parameter, for structural decisions taken at build time.
+
+        Such a parameter is frozen into the equations; it is remembered so that changing it rebuilds the DAE."""
+        self.structural.add(name)
         return self.values[name]
 
     def state(self, name, unit, start=0.0, nominal=None, steady="free"):
@@ -256,14 +260,18 @@ class Component:
         self.inputs.append(Decl(self._full(name), sym, unit, self._nominal(unit, nominal), self))
         return sym
 
-    def port(self, name: str, domain: Domain, through=None, **across) -> Port:
-        """Declare a port. Across/through not given become new algebraic unknowns of this component."""
+    def port(self, name: str, domain: Domain, through=None, guess: dict | None = None, **across) -> Port:
+        """Declare a port. Across/through not given become new algebraic unknowns of this component.
+
+        `guess` gives start guesses for those unknowns ({'p': 100e5}): the consistent initialisation starts there."""
         if name in self.ports:
             raise ModelError(f"{self.path}: port '{name}' declared twice")
         values = {}
+        guess = guess or {}
         for v in domain.across:
             expr = across.pop(v.name, None)
-            values[v.name] = expr if expr is not None else self.var(f"{name}.{v.name}", v.unit, v.nominal)
+            values[v.name] = expr if expr is not None else self.var(f"{name}.{v.name}", v.unit, v.nominal,
+                                                                    guess=guess.get(v.name, 0.0))
         if across:
             raise ModelError(f"{self.path}: port '{name}' of domain {domain.name} has no variable(s) {list(across)}")
         if domain.through is not None and through is None:

@@ -30,7 +30,7 @@ from ..io.units import to_si
 from .excavator_geometry import load_mechanics
 from .task_space import LEVEL_SHOVEL, RedundancyRule, inverse_kinematics, lift_path
 
-SECTIONS = ("name", "description", "builder", "mechanics", "fluid", "engine", "drives", "cylinder", "dc", "ls",
+SECTIONS = ("name", "description", "builder", "mechanics", "fluid", "engine", "drives", "cylinder", "lines", "dc", "ls",
             "fuel", "run", "notes", "_base", "components", "connections", "design", "include")
 
 
@@ -94,8 +94,36 @@ class Excavator:
                   **_resolve(self.data.get("cylinder"), self.base),
                   **_resolve(self.drives[name].get("cylinder"), self.base)}
         values.update(d_K=size.bore, d_R=size.rod, stroke=size.stroke)
+        values.update(self.scaled_friction(values, size.bore))
         x0 = float(self.mech.cylinder_strokes(self.mech.start_pose)[i])
         return system.add(_comp("DifferentialCylinder", f"{name}_cyl", values, f"{self.path}: cylinder ({name})")), x0
+
+    def scaled_friction(self, values: dict, bore: float) -> dict:
+        """Stribeck parameters of a measured cylinder (`friction_from`, bore `friction_ref_bore`) for this bore.
+
+        Seal friction scales with the seal circumference: F_C, F_H and f_v in proportion to the bore, c_H and
+        gamma unchanged (an assumption: same seal type and oil)."""
+        source = values.pop("friction_from", None)
+        ref = values.pop("friction_ref_bore", None)
+        if source is None:
+            return {}
+        from ..losses.friction import StribeckParams
+
+        fit = StribeckParams.from_yaml(source)
+        k = bore / to_si(ref, "m")
+        return {"friction": "stribeck", "f_v": fit.f_v * k, "F_C": fit.F_C * k, "F_H": fit.F_H * k, "c_H": fit.c_H,
+                "gamma": fit.gamma}
+
+    def hose(self, system: System, drive: str, side: str, kind: str = "dc"):
+        """The hose between the pump unit (DC) or the valve block (LS) and one chamber (Eq. 9-10); its oil is in
+        the cylinder's dead volume. Returns (unit end, cylinder end) port names."""
+        i = self.mech.actuator_names.index(drive)
+        p_static = self.static_pressures(i, 20e5 if kind == "dc" else 1e5)[0 if side == "A" else 1]
+        values = {**self.fluid_defaults(("rho", "mu")), "p0": p_static, **(self.data.get("lines") or {}),
+                  **(self.drives[drive].get("hose") or {})}
+        line = system.add(_comp("Line", f"{drive}_hose_{side.lower()}", values, f"{self.path}: lines ({drive})"))
+        system.connect(f"{line.name}.B", f"{drive}_cyl.{side}")
+        return f"{line.name}.A"
 
     def fluid_defaults(self, keys):
         d = self.fluid.defaults()
@@ -121,13 +149,16 @@ class Excavator:
         cfg = self.data.get("dc") or {}
         where = f"{self.path}: dc"
         system = self._start_system("dc")
-        lp = self._low_pressure_line(system, cfg, where)
         ctrl_cfg = dict(cfg.get("control") or {})
         zeta = ctrl_cfg.pop("zeta", 0.3)
         for i, name in enumerate(self.mech.actuator_names):
             drive = self.drives[name]
             pump_values = {**_resolve(cfg.get("pump"), self.base), "V_max": drive["V_max"]}
-            unit = system.add(ServoPumpUnit(f"{name}_unit", pump=pump_values,
+            pA0, pB0, _ = self.static_pressures(i, 20e5)
+            port_volume = to_si((cfg.get("unit") or {}).get("port_volume", "0.2 L"), "m3")
+            volumes = {f"volume_{s}": {"V": port_volume, "beta": self.fluid.beta, "p0": p0}
+                       for s, p0 in (("a", pA0), ("b", pB0))}
+            unit = system.add(ServoPumpUnit(f"{name}_unit", pump=pump_values, **volumes,
                                             check_valve=_resolve(cfg.get("check_valve"), self.base),
                                             relief=_resolve(cfg.get("relief") or {"p_set": "350 bar"}, self.base)))
             cyl, x0 = self._cylinder(system, i, name, "dc")
@@ -154,8 +185,10 @@ class Excavator:
                     "V_max": to_si(drive["V_max"], "m3/rad"), "n": self.n_engine}
             system.add(_comp("PositionController", f"{name}_ctrl", ctrl, f"{where}.control ({name})"))
             system.add(_comp("PositionSensor", f"{name}_sensor", {}, where))
-            system.connect(f"{name}_unit.pump.A", f"{name}_cyl.A")
-            system.connect(f"{name}_unit.pump.B", f"{name}_cyl.B")
+            if i == 0:
+                lp = self._low_pressure_line(system, cfg, where)
+            system.connect(f"{name}_unit.pump.A", self.hose(system, name, "A"))
+            system.connect(f"{name}_unit.pump.B", self.hose(system, name, "B"))
             system.connect(f"{name}_unit.cv_a.A", lp)
             system.connect("engine.flange", f"{name}_unit.pump.shaft")
             system.connect(f"{name}_cyl.rod", f"arm.{name}", f"{name}_sensor.flange")
@@ -176,27 +209,40 @@ class Excavator:
         return others[0] if others else None
 
     def _low_pressure_line(self, system: System, cfg: dict, where: str) -> str:
-        """The common low-pressure line; returns the port name of its node."""
+        """The common low-pressure line; returns the port name of its node.
+
+        Charge pump and low-pressure relief valve sit in the first drive's servo pump housing (the paper's grey
+        box), the accumulator stands alone: with i drives the machine has 2i + 1 hydraulic components.
+        """
         lp_cfg = cfg.get("low_pressure") or {"source": {"type": "PressureSource", "p": "20 bar"}}
-        first = None
+        housing = system.children[f"{self.mech.actuator_names[0]}_unit"]
+        ports = []
         for name, entry in lp_cfg.items():
             entry = dict(entry)
-            type_name = entry.pop("type")
-            comp = system.add(_comp(type_name, f"lp_{name}", {**_resolve(entry, self.base)}, f"{where}.low_pressure.{name}"))
+            type_name = entry.pop("type", None)
+            if type_name is None:
+                raise YamlError(f"{where}.low_pressure.{name}: needs a 'type'")
+            values = _resolve(entry, self.base)
+            if "beta" in COMPONENT_TYPES.get(type_name, System).params and "beta" not in values:
+                values["beta"] = self.fluid.beta
+            comp = _comp(type_name, name, values, f"{where}.low_pressure.{name}")
+            if type_name in ("ChargePump", "ReliefValve"):
+                housing.add(comp)
+                path = f"{housing.name}.{name}"
+            else:
+                system.add(comp)
+                path = name
             if type_name == "ChargePump":
-                system.connect("engine.flange", f"{comp.name}.shaft")
-                system.connect("tank.A", f"{comp.name}.T")
-                port = f"{comp.name}.P"
+                system.connect("engine.flange", f"{path}.shaft")
+                system.connect("tank.A", f"{path}.S")
+                ports.append(f"{path}.P")
             elif type_name == "ReliefValve":
-                system.connect("tank.A", f"{comp.name}.B")
-                port = f"{comp.name}.A"
+                system.connect("tank.A", f"{path}.B")
+                ports.append(f"{path}.A")
             else:
-                port = f"{comp.name}.A"
-            if first is None:
-                first = port
-            else:
-                system.connect(first, port)
-        return first
+                ports.append(f"{path}.A")
+        system.connect(*ports) if len(ports) > 1 else None
+        return ports[0]
 
     # ------------------------------------------------------------------------------------ LS
     def ls_system(self) -> System:
@@ -214,7 +260,7 @@ class Excavator:
                 out[f"{name}.v_ref"] = f"{name}_ctrl.v_ref"
             else:
                 out[f"{name}.v_ref"] = f"{name}_spool.v_ref"
-                out[f"{name}.x_ref"] = None  # open loop: the LS system uses only the velocity
+                out[f"{name}.x_ref"] = None  # open loop: the LS system uses only the desired velocity
         return out
 
     def task_space_signals(self, spec: dict, duration: float, where: str) -> dict:

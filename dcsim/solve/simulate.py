@@ -71,6 +71,7 @@ class Simulator:
             self._ic = cs.rootfinder("ic", "newton", {"x": s["zs"], "p": params, "g": s["alg"]},
                                      {"abstol": 1e-10, "max_iter": 100, "error_on_fail": False})
             self._ic_ls = _least_squares_solver(s["zs"], params, s["alg"])
+            self._ic_res = _relative_residual("ic_res", s["zs"], params, s["alg"])
         return self._ic
 
     def _steady_solver(self, free_mask):
@@ -97,17 +98,15 @@ class Simulator:
             searched = cs.rootfinder("steady_ls", "kinsol", {"x": unknowns, "p": params, "g": res},
                                      {"strategy": "linesearch", "abstol": 1e-8, "max_iter": 200,
                                       "error_on_fail": False, "disable_internal_warnings": True})
-            residual = cs.Function("steady_res", [unknowns, params], [res])
+            residual = _relative_residual("steady_res", unknowns, params, res)
 
             def newton(guess, prm):
                 v = plain(guess, prm)
-                r = np.array(residual(v, prm)).ravel()
-                if np.all(np.isfinite(r)) and np.max(np.abs(r), initial=0) <= 1e-6:
+                r = residual(v, prm)
+                if r <= 1e-9:
                     return v
                 w = searched(guess, prm)
-                r_w = np.array(residual(w, prm)).ravel()
-                better = np.all(np.isfinite(r_w)) and not np.max(np.abs(r_w)) > np.max(np.abs(r), initial=0)
-                return w if better else v
+                return w if residual(w, prm) <= r else v
             self._steady = (key, (newton, _least_squares_solver(unknowns, params, res), residual), free, fixed)
         return self._steady[1:]
 
@@ -131,37 +130,60 @@ class Simulator:
             guess = np.concatenate([xs[free], zs_guess])
             params = np.concatenate([[t0], xs[fixed], u0, p])
             v = np.array(newton(guess, params)).ravel()
-            r = np.array(residual(v, params)).ravel()
-            if not np.all(np.isfinite(r)) or np.max(np.abs(r), initial=0) > 1e-6:
-                v = np.array(least_squares(x0=guess, p=params)["x"]).ravel()
-                r = np.array(residual(v, params)).ravel()
-                if not np.all(np.isfinite(r)) or np.max(np.abs(r), initial=0) > 1e-4:
-                    worst = int(np.nanargmax(np.abs(r)))
+            if residual(v, params) > 1e-9:
+                # pseudo-transient continuation: let the system settle with the inputs frozen at t0, then put the
+                # fixed states (positions) back and polish with Newton from there
+                settled = self._settle(xs, zs_guess, u0, p, t0)
+                if settled is not None:
+                    xs_settled, zs_settled = settled
+                    xs_settled[fixed] = xs[fixed]
+                    zs_settled = self.consistent_algebraics(t0, xs_settled, zs_settled, u0, p)
+                    guess = np.concatenate([xs_settled[free], zs_settled])
+                    v = np.array(newton(guess, params)).ravel()
+            if residual(v, params) > 1e-9:
+                v_ls = np.array(least_squares(x0=guess, p=params)["x"]).ravel()
+                v = v_ls if residual(v_ls, params) < residual(v, params) else v
+                if residual(v, params) > 1e-6:
+                    worst = residual.worst(v, params)
                     what = (f"the derivative of state {dae.x_names[free[worst]]}" if worst < len(free)
                             else f"algebraic equation {worst - len(free)}")
                     raise SimulationError(
-                        f"steady-state start did not converge at t = {t0} s: residual {abs(r[worst]):.3g} in {what}."
-                        f" Start from the start values instead (steady_start=False, CLI --no-steady) or give "
-                        f"start values closer to equilibrium.")
+                        f"steady-state start did not converge at t = {t0} s: relative residual "
+                        f"{residual(v, params):.3g} in {what}. Start from the start values instead "
+                        f"(steady_start=False, CLI --no-steady) or give start values closer to equilibrium.")
             xs[free] = v[: len(free)]
             zs_guess = v[len(free):]
         zs = self.consistent_algebraics(t0, xs, zs_guess, u0, p)
         return xs, zs
 
+    def _settle(self, xs, zs, u0, p, t0, duration=2.0, n=20):
+        """Integrate `duration` seconds with the inputs held at their t0 values; None if that fails too."""
+        u_frozen = u0.copy()
+        u_frozen[0::2] = u0[0::2] + u0[1::2] * t0  # offset at t0, zero slope
+        u_frozen[1::2] = 0.0
+        F = self.integrator(duration / n, n, SolverOptions(rtol=1e-4, atol=1e-4))
+        p_settle = p.copy()
+        p_settle[-1] = t0
+        try:
+            res = F(x0=xs, z0=zs, p=p_settle, u=np.tile(u_frozen[:, None], (1, n)))
+        except RuntimeError:
+            return None
+        return np.array(res["xf"])[:, -1].copy(), np.array(res["zf"])[:, -1].copy()
+
     def consistent_algebraics(self, t0, xs, zs_guess, u0, p):
         ic = self._ic_solver()
         params = np.concatenate([[t0], xs, u0, p])
         zs = np.array(ic(zs_guess, params)).ravel()
-        res = np.array(self.dae.dae_fun(t0, xs, zs, u0, p)[1]).ravel()
-        if not np.all(np.isfinite(res)) or np.max(np.abs(res), initial=0) > 1e-6:
-            # Newton from a poor guess can fail near a valve's switching point: fall back to a damped solver
-            zs = np.array(self._ic_ls(x0=zs_guess, p=params)["x"]).ravel()
-            res = np.array(self.dae.dae_fun(t0, xs, zs, u0, p)[1]).ravel()
-        if not np.all(np.isfinite(res)) or np.max(np.abs(res), initial=0) > 1e-5:
-            worst = int(np.nanargmax(np.abs(res)))
+        if self._ic_res(zs, params) > 1e-9:
+            # Newton from a poor guess can fail near a valve's switching point: try a damped solver too
+            zs_ls = np.array(self._ic_ls(x0=zs_guess, p=params)["x"]).ravel()
+            if self._ic_res(zs_ls, params) < self._ic_res(zs, params):
+                zs = zs_ls
+        if self._ic_res(zs, params) > 1e-6:
+            worst = self._ic_res.worst(zs, params)
             raise SimulationError(
-                f"no consistent initial condition at t = {t0} s: algebraic residual {np.abs(res[worst]):.3g} in "
-                f"equation {worst} (unknowns near it: {self._near_unknowns(worst)})")
+                f"no consistent initial condition at t = {t0} s: relative residual {self._ic_res(zs, params):.3g} "
+                f"in algebraic equation {worst} (unknowns near it: {self._near_unknowns(worst)})")
         return zs
 
     def _near_unknowns(self, row):
@@ -250,6 +272,29 @@ class Simulator:
         Y = np.array(self.out_map(n)(tt, X, Z, U, np.tile(p[:, None], (1, n)))) if n else None
         return Solution(self.dae, tt, Y, np.array(Q), p,
                         {"name": "idas", "wall_s": wall, "steps": steps, "rtol": opts.rtol, "atol": opts.atol})
+
+
+class _relative_residual:
+    """max_i |r_i| / sum_j |dr_i/dw_j|: the residual in units of the (scaled) unknowns that could remove it.
+
+    Pressure equations have residuals in Pa and flow equations in m3/s; dividing each row by its Jacobian row norm
+    makes one tolerance mean the same for both."""
+
+    def __init__(self, name, w, params, res):
+        scale = cs.sum2(cs.fabs(cs.jacobian(res, w))) if res.numel() else cs.SX(0, 1)
+        self.f = cs.Function(name, [w, params], [res, scale])
+
+    def _ratios(self, w, prm):
+        r, scale = (np.array(v).ravel() for v in self.f(w, prm))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.abs(r) / np.maximum(scale, 1e-300)
+        return np.where(np.isfinite(ratio), ratio, np.inf)
+
+    def __call__(self, w, prm) -> float:
+        return float(np.max(self._ratios(w, prm), initial=0.0))
+
+    def worst(self, w, prm) -> int:
+        return int(np.argmax(self._ratios(w, prm)))
 
 
 def _least_squares_solver(w, params, res):

@@ -11,6 +11,8 @@ Options
 - leakage: 'none' or 'gap': seal gap height from the viscous friction coefficient, f_v = pi d_K l_G mu / h
   (Eq. 6), and the gap flow from A to B  Q_L = pi d_K h / 2 (v + h^2 / (6 l_G mu) (p_A - p_B))  (Eq. 7);
   dcsim.losses.friction.gap_height / gap_leakage. f_v is needed by 'gap' even with friction 'none'.
+  'laminar': a worn seal or a scored bore as one laminar conductance, Q_L = G_leak (p_A - p_B), independent of
+  f_v (the leakage of a damaged piston seal is not tied to the friction of an intact gap).
 - end_stops: 'none' or 'smooth': a stiff spring-damper acting beyond x = 0 and x = stroke. Penetrations
   s_0 = smooth_pos(-x, w_stop), s_1 = smooth_pos(x - stroke, w_stop) (softplus over w_stop, so contact starts
   about 5 w_stop before the geometric end) give the spring force k_stop (s_0 - s_1) on the piston; the damping
@@ -55,6 +57,8 @@ class DifferentialCylinder(Component):
         # leakage: gap (Eq. 6-7)
         "l_G": Param("m", 0.02, "total seal gap length (Eq. 6-7)", bounds=(1e-6, None)),
         "mu": Param("Pa*s", 0.04, "dynamic oil viscosity (Eq. 6-7)", bounds=(1e-6, None)),
+        # leakage: laminar
+        "G_leak": Param("m3/s/Pa", 0.0, "internal leakage conductance A -> B (leakage: laminar)", bounds=(0, None)),
         # end stops
         "k_stop": Param("N/m", 1e9, "end-stop stiffness", bounds=(0, None)),
         "d_stop": Param("N*s/m", 1e6, "end-stop damping inside the contact zone", bounds=(0, None)),
@@ -63,7 +67,7 @@ class DifferentialCylinder(Component):
     }
     options = {
         "friction": Option("none", "friction model", ("none", "stribeck")),
-        "leakage": Option("none", "internal leakage model", ("none", "gap")),
+        "leakage": Option("none", "internal leakage model", ("none", "gap", "laminar")),
         "end_stops": Option("none", "end stops at x = 0 and x = stroke", ("none", "smooth")),
         **BULK_MODULUS_OPTION,
     }
@@ -126,6 +130,8 @@ class DifferentialCylinder(Component):
         """Internal leakage Q_L from A to B [m3/s] through the seal gap (Eq. 6-7)."""
         if self.opt("leakage") == "none":
             return 0.0
+        if self.opt("leakage") == "laminar":
+            return self.par("G_leak") * (pA - pB)
         from ...losses.friction import gap_height, gap_leakage
 
         d_K, l_G, mu = self.par("d_K"), self.par("l_G"), self.par("mu")

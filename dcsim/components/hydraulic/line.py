@@ -54,7 +54,7 @@ class Line(Component):
         "rho": Param("kg/m3", 860.0, "oil density"),
         "mu": Param("Pa*s", 0.04, "dynamic oil viscosity"),
         "beta": Param("Pa", 1.4e9, "effective bulk modulus of oil and hose (volume: lumped)"),
-        "p0": Param("Pa", 20e5, "initial pressure of the line's volume (volume: lumped)"),
+        "p0": Param("Pa", 20e5, "initial pressure of the line's volume (volume: lumped); start guess of both ends"),
         "u_width": Param("m/s", 1e-3, "velocity below which |u| is smoothed (regularisation at zero flow)"),
     }
     options = {"volume": Option("none", "the line's own oil volume: none or lumped at the middle",
@@ -67,7 +67,8 @@ class Line(Component):
                                   self.par("rho"), self.par("mu"), self.par("u_width"))
 
     def build(self):
-        a, b = self.port("A", HYDRAULIC), self.port("B", HYDRAULIC)
+        p_guess = {"p": self.values["p0"]}  # where the initialisation starts looking for the end pressures
+        a, b = self.port("A", HYDRAULIC, guess=p_guess), self.port("B", HYDRAULIC, guess=p_guess)
         d = self.par("d")
         A_L = math.pi / 4 * d * d
         if self.opt("volume") == "none":

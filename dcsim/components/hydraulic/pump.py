@@ -6,7 +6,11 @@ shaft turning one way). Through variables are positive into the pump.
 
 Options
 - displacement: 'ideal' (eps follows the command at once) or 'first_order' (adjustment system bandwidth f_bw).
-- losses: 'none' or 'map' (measured polynomial loss map, Eq. 1-2, from the YAML file `loss_map`).
+- losses: 'none' or 'map' (measured polynomial loss map, Eq. 1-2, from the YAML file `loss_map`), or
+  'coefficients' (Wilson-type loss coefficients, for a pump without a measured map or for diagnosis):
+      Q_S = G_S |dp|                      laminar slip from the high-pressure port to the case
+      M_S = C_f V_max |dp| + M_0          friction torque growing with the load pressure, plus constant drag
+  |dp| is smooth_abs(dp, 1 bar). All three coefficients default to 0 (lossless).
 """
 from __future__ import annotations
 
@@ -23,10 +27,16 @@ class ServoPump(Component):
         "f_bw": Param("1/s", 80.0, "displacement control bandwidth (paper: about 80 Hz with a direct-drive valve)"),
         "eps_max": Param("1", 1.0, "displacement limit as a fraction of V_max"),
         "T": Param("K", 313.15, "oil temperature (selects the loss map)"),
+        # losses: coefficients
+        "G_S": Param("m3/s/Pa", 0.0, "slip (leakage) conductance to the case (losses: coefficients)",
+                     bounds=(0, None)),
+        "C_f": Param("1", 0.0, "torque loss coefficient: M_S = C_f V_max |dp| + M_0 (losses: coefficients)",
+                     bounds=(0, None)),
+        "M_0": Param("N*m", 0.0, "constant drag torque (losses: coefficients)", bounds=(0, None)),
     }
     options = {
         "displacement": Option("ideal", "displacement dynamics", ("ideal", "first_order")),
-        "losses": Option("none", "loss model", ("none", "map")),
+        "losses": Option("none", "loss model", ("none", "map", "coefficients")),
         "loss_map": Option(None, "YAML file of a fitted pump loss map (losses: map)"),
     }
     ports_doc = {"A": "port A (ideal flow leaves A for eps > 0)", "B": "port B", "shaft": "drive shaft",
@@ -67,6 +77,10 @@ class ServoPump(Component):
         """(volumetric loss Q_S >= 0, torque loss M_S >= 0) of the chosen loss model."""
         if self.opt("losses") == "none":
             return 0.0, 0.0
+        if self.opt("losses") == "coefficients":
+            dp_abs = smooth.smooth_abs(dp, 1e5)
+            return (self.par("G_S") * dp_abs,
+                    self.par("C_f") * self.par("V_max") * dp_abs + self.par("M_0"))
         from ...losses.pump_map import PumpLossMap
 
         loss_map = PumpLossMap.from_yaml(self.opt("loss_map")).scaled(self.value("V_max"))

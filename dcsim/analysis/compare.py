@@ -1,0 +1,109 @@
+"""The paper's comparison: the same machine and cycle as an LS and a DC system, Eq. 14/15, Fig. 7.
+
+    run_comparison("models/excavator.yaml", "cycles/lift_7m.yaml", "results/compare")
+
+writes DIR/comparison.json, DIR/fig7.png, DIR/dc/ and DIR/ls/ (each system's summary.json, timeseries.csv, plots).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..io.results import write_json, write_run
+from .fuel import FuelConstants, fuel_figures
+
+PAPER = {"V_S_LS_ml": 21.46, "V_S_DC_ml": 6.8, "ratio": 3.15, "eta_max_LS_below": 0.40, "eta_max_DC": 0.70,
+         "ls_margin_bar": 20.0, "tool_lift_m": 7.0, "duration_s": 10.0,
+         "source": "Rahmfeld & Ivantysynova, Results and Conclusion, Fig. 7"}
+
+
+def moving_mask(sol, share: float = 0.2) -> np.ndarray:
+    """Where the machine moves: rod power above `share` of its peak (the start and stop ramps excluded)."""
+    P_e = np.abs(fuel_figures(sol)["P_e"])
+    return P_e > share * max(np.max(P_e), 1e-9)
+
+
+def ls_margin(sol) -> dict:
+    """LS margin p_pump - p_LS [bar] while moving: mean, min, max."""
+    dp = (sol["ls_pump.p_P"] - sol["ls_pump.p_LS"]) / 1e5
+    mask = moving_mask(sol)
+    sel = dp[mask] if np.any(mask) else dp
+    return {"mean": float(np.mean(sel)), "min": float(np.min(sel)), "max": float(np.max(sel))}
+
+
+def tool_lift(sol) -> float:
+    y = sol["arm.tool_y"]
+    return float(y[-1] - y[0])
+
+
+def system_figures(sol, constants: FuelConstants) -> dict:
+    fig = fuel_figures(sol, constants)
+    led = sol.ledger()
+    return {
+        "V_S_ml": fig["V_S_ml"], "E_loss_J": fig["E_loss_J"], "E_in_J": fig["E_in_J"], "E_out_J": fig["E_out_J"],
+        "eta_max": fig["eta_max"], "eta_mean_moving": float(np.nanmean(fig["eta"][moving_mask(sol)])),
+        "tool_lift_m": tool_lift(sol), "losses_by_kind_J": {k: v for k, v in led["losses"].items()},
+        "closure_rel": led["closure_rel"], "wall_s": sol.solver["wall_s"], "steps": sol.solver["steps"],
+        "_series": fig,
+    }
+
+
+def run_comparison(model_path, cycle=None, out="results/compare", progress=None, overrides=None) -> dict:
+    from ..api import Model
+
+    out = Path(out)
+    results, sols = {}, {}
+    constants = None
+    for kind in ("ls", "dc"):
+        model = Model.load(model_path, overrides, system=kind)
+        constants = FuelConstants.from_mapping(model.data.get("fuel"))
+        sol = model.simulate(cycle, progress=progress)
+        cyc = model.resolve_cycle(cycle)
+        write_run(sol, out / kind, model.source, cyc.source if cyc else "")
+        sols[kind] = sol
+        results[kind] = system_figures(sol, constants)
+    ls, dc = results["ls"], results["dc"]
+    margin = ls_margin(sols["ls"])
+    comparison = {
+        "V_S_LS_ml": ls["V_S_ml"], "V_S_DC_ml": dc["V_S_ml"], "ratio": ls["V_S_ml"] / dc["V_S_ml"],
+        "E_loss_LS_J": ls["E_loss_J"], "E_loss_DC_J": dc["E_loss_J"],
+        "E_out_LS_J": ls["E_out_J"], "E_out_DC_J": dc["E_out_J"],
+        "E_in_LS_J": ls["E_in_J"], "E_in_DC_J": dc["E_in_J"],
+        "eta_max_LS": ls["eta_max"], "eta_max_DC": dc["eta_max"],
+        "eta_mean_moving_LS": ls["eta_mean_moving"], "eta_mean_moving_DC": dc["eta_mean_moving"],
+        "ls_margin_bar": margin["mean"], "ls_margin_range_bar": [margin["min"], margin["max"]],
+        "tool_lift_m": {"ls": ls["tool_lift_m"], "dc": dc["tool_lift_m"]},
+        "losses_by_kind_J": {"ls": ls["losses_by_kind_J"], "dc": dc["losses_by_kind_J"]},
+        "closure_rel": {"ls": ls["closure_rel"], "dc": dc["closure_rel"]},
+        "solver": {k: {"wall_s": results[k]["wall_s"], "steps": results[k]["steps"]} for k in results},
+        "fuel_constants": constants.__dict__ if constants else {},
+        "paper": PAPER,
+        "model": str(model_path),
+        "cycle": str(cycle) if cycle else "model default",
+    }
+    write_json(out / "comparison.json", comparison)
+    from ..plots.fig7 import fig7
+
+    fig7(sols["ls"], results["ls"]["_series"], results["dc"]["_series"], out / "fig7.png")
+    comparison["_sols"] = sols
+    return comparison
+
+
+def format_table(c: dict) -> str:
+    rows = [
+        ("fuel for hydraulic losses V_S [ml]", c["V_S_LS_ml"], c["V_S_DC_ml"], "21.46 / 6.8"),
+        ("ratio V_S,LS / V_S,DC [-]", c["ratio"], None, "3.15"),
+        ("loss energy (Eq. 14) [kJ]", c["E_loss_LS_J"] / 1e3, c["E_loss_DC_J"] / 1e3, "298.5 / 94.6 (implied)"),
+        ("shaft energy P [kJ]", c["E_in_LS_J"] / 1e3, c["E_in_DC_J"] / 1e3, ""),
+        ("rod work P_e [kJ]", c["E_out_LS_J"] / 1e3, c["E_out_DC_J"] / 1e3, "150-200 (implied)"),
+        ("max efficiency P_e/P [-]", c["eta_max_LS"], c["eta_max_DC"], "< 0.40 / 0.70"),
+        ("tool point lift [m]", c["tool_lift_m"]["ls"], c["tool_lift_m"]["dc"], "7.0"),
+        ("LS margin while moving [bar]", c["ls_margin_bar"], None, "20"),
+    ]
+    lines = [f"{'':38s} {'LS':>10s} {'DC':>10s}   paper (LS / DC)"]
+    for name, a, b, paper in rows:
+        fa = f"{a:10.3f}" if a is not None else " " * 10
+        fb = f"{b:10.3f}" if b is not None else " " * 10
+        lines.append(f"{name:38s} {fa} {fb}   {paper}")
+    return "\n".join(lines)

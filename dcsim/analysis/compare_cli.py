@@ -1,0 +1,26 @@
+"""`dcsim compare`: the paper's LS against DC comparison (registered by dcsim/cli.py)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def register(sub):
+    c = sub.add_parser("compare", help="run the LS and the DC system on one cycle: Eq. 14/15 fuel, Fig. 7")
+    c.add_argument("model", nargs="?", default="models/excavator.yaml", help="machine YAML (default %(default)s)")
+    c.add_argument("--cycle", default="cycles/lift_7m.yaml", help="cycle YAML (default %(default)s)")
+    c.add_argument("--out", default="results/compare", help="output folder (default %(default)s)")
+    c.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE", help="override a parameter (both systems)")
+    c.add_argument("--quiet", action="store_true")
+    c.set_defaults(func=cmd_compare)
+
+
+def cmd_compare(args) -> int:
+    from ..cli import _parse_sets, _progress
+    from .compare import format_table, run_comparison
+
+    print(f"dcsim compare: {args.model} on {args.cycle} -> {args.out}/")
+    c = run_comparison(args.model, args.cycle, args.out, None if args.quiet else _progress, _parse_sets(args.set))
+    print(format_table(c))
+    out = Path(args.out)
+    print(f"wrote {out}/comparison.json, {out}/fig7.png, {out}/ls/, {out}/dc/")
+    return 0
