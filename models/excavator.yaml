@@ -49,7 +49,8 @@ dc:
   control: {K_v: 5 1/s, zeta: 0.3}                   # position loop gain; damping ratio of the force feedback
 ls:
   pump:                        # one LS variable pump for all drives (a 33 t machine carries 2 x 140-180 cc; one pump here)
-    {V_max: 260 cm3/rev, dp_margin: 20 bar, p_cut: 350 bar, losses: map, loss_map: ../data/pump_map_10cc.yaml}
+    {V_max: 260 cm3/rev, dp_margin: 20 bar, p_cut: 350 bar, losses: map, loss_map: ../data/pump_map_10cc.yaml,
+     f_c: 8 Hz}                 # margin loop: LS pumps of this size answer a flow step in about 60-100 ms
   section: {dp_comp: 15 bar, u_design: 0.8, a_leak: 1e-5}   # compensator setting below the 20 bar margin
   relief: {p_set: 350 bar}
 fuel: {eta_diesel: 0.40, eta_mech: 0.98, H: 42.5 MJ/kg, rho: 835 kg/m3}   # paper, Eq. 15

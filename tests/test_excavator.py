@@ -1,0 +1,120 @@
+"""The excavator with seven drives as one DAE: statics, regeneration through the shaft, the paper's comparison."""
+import numpy as np
+import pytest
+
+from dcsim.analysis.compare import ls_margin, run_comparison
+from dcsim.analysis.fuel import FuelConstants, fuel_figures, power_series
+from dcsim.api import load_model
+from dcsim.components import Accumulator, DifferentialCylinder, ServoPumpUnit
+from dcsim.cycles.cycle import Cycle
+
+MODEL = "models/excavator.yaml"
+
+
+def _hold(duration=0.5):
+    return Cycle("hold", duration, 0.01)
+
+
+def test_held_pose_cylinder_forces_equal_hand_statics():
+    model = load_model(MODEL, system="dc")
+    sol = model.simulate(_hold())
+    mech = model.machine.mech
+    F_static = mech.chain.actuator_forces_static(mech.start_pose)  # virtual work, pairs sharing equally
+    for i, name in enumerate(mech.actuator_names):
+        F_rod = sol[f"{name}_cyl.F_hyd"][-1] - sol[f"{name}_cyl.F_friction"][-1]
+        assert F_rod == pytest.approx(F_static[i], rel=0.01, abs=50.0), name
+    # held means held: no drive moves more than half a millimetre while the controllers settle
+    for name in mech.actuator_names:
+        assert np.ptp(sol[f"arm.x_{name}"]) < 5e-4
+
+
+def test_dc_machine_has_2i_plus_1_hydraulic_components():
+    model = load_model(MODEL, system="dc")
+    top = list(model.system.children.values())
+    n_drives = len(model.machine.mech.actuator_names)
+    units = [c for c in top if isinstance(c, ServoPumpUnit)]
+    cylinders = [c for c in top if isinstance(c, DifferentialCylinder)]
+    accumulators = [c for c in top if isinstance(c, Accumulator)]
+    assert (len(units), len(cylinders), len(accumulators)) == (n_drives, n_drives, 1)
+    assert len(units) + len(cylinders) + len(accumulators) == 2 * n_drives + 1
+    # the charge pump and the low-pressure relief sit inside one servo pump housing (the paper's grey box)
+    assert sum("charge_pump" in u.children for u in units) == 1
+
+
+def test_linearised_dc_machine_has_no_growing_oscillation_at_the_start_pose():
+    import casadi as cs
+
+    model = load_model(MODEL, system="dc")
+    sol = model.simulate(_hold(0.1))
+    dae, s = model.dae, model.dae.sym
+    J = cs.Function("J", [s["t"], s["xs"], s["zs"], s["u2"], s["p"]],
+                    [cs.jacobian(s["ode"], s["xs"]), cs.jacobian(s["ode"], s["zs"]),
+                     cs.jacobian(s["alg"], s["xs"]), cs.jacobian(s["alg"], s["zs"])])
+    xs = np.array([sol[n][-1] for n in dae.x_names]) / dae.x_nom
+    zs = np.array([sol[n][-1] for n in dae.z_names]) / dae.z_nom
+    u2 = np.zeros(2 * len(dae.u))
+    u2[0::2] = [sol[n][-1] for n in dae.u_names]
+    fx, fz, gx, gz = (np.array(m) for m in J(0.0, xs, zs, u2, sol.p))
+    eig = np.linalg.eigvals(fx - fz @ np.linalg.solve(gz, gx))  # implicit function theorem: z = z(x)
+    # every oscillatory mode (the drives' oil springs, the arm's coupled modes) is damped; the one slow real mode
+    # left is the low-pressure line still charging towards the charge pump's compensator setting
+    oscillatory = eig[np.abs(eig.imag) > 0.1]
+    assert np.max(oscillatory.real) < 0
+    assert np.max(eig.real) < 0.2
+
+
+def test_power_recovered_by_a_lowering_boom_feeds_the_other_pumps():
+    model = load_model(MODEL, system="dc")
+    x0 = float(model.machine.mech.cylinder_strokes(model.machine.mech.start_pose)[0])
+    lower = {"type": "ramp", "from": f"{x0} m", "to": f"{x0 - 0.3} m", "start": "0.5 s", "duration": "3 s"}
+    cycle = Cycle("lower", 4.0, 0.02, {"boom_left.x_ref": lower, "boom_right.x_ref": lower,
+                                        "boom_left.v_ref": {"derivative_of": "boom_left.x_ref"},
+                                        "boom_right.v_ref": {"derivative_of": "boom_right.x_ref"}},
+                  raw={"signals": {}})
+    sol = model.simulate(cycle)
+    omega = sol.param("engine.n")
+    drives = model.machine.mech.actuator_names
+    P = {d: sol[f"{d}_unit.pump.M"] * omega for d in drives}
+    lowering = (sol.t > 1.0) & (sol.t < 3.0)
+    assert np.all(P["boom_left"][lowering] < 0) and np.all(P["boom_right"][lowering] < 0)  # boom pumps motor
+    others = sum(P[d] for d in drives if not d.startswith("boom"))
+    assert np.all(others[lowering] > 0)  # the held drives still draw power...
+    shaft = power_series(sol, "shaft_in", "in")
+    positive_pumps = sum(np.maximum(P[d], 0.0) for d in drives)
+    assert np.all(shaft[lowering] < positive_pumps[lowering])  # ...which the recovered power partly covers
+    # Eq. 14 clips at machine level: sharing through the shaft loses less than clipping every pump on its own
+    shared = fuel_figures(sol, FuelConstants())["E_loss_J"]
+    P_e = power_series(sol, "actuator_out", "out")
+    per_pump = np.trapezoid(np.maximum(positive_pumps + power_series(sol, "shaft_in", "in")
+                                       - sum(P.values()) - P_e, 0.0), sol.t)
+    assert shared < per_pump
+
+
+@pytest.fixture(scope="module")
+def comparison(tmp_path_factory):
+    return run_comparison(MODEL, "cycles/lift_7m.yaml", tmp_path_factory.mktemp("compare"))
+
+
+def test_both_machines_close_their_energy_balance_and_lift_the_shovel_7_m(comparison):
+    for kind in ("ls", "dc"):
+        assert abs(comparison["closure_rel"][kind]) < 5e-3
+        assert comparison["tool_lift_m"][kind] == pytest.approx(7.0, rel=0.01)
+
+
+def test_ls_margin_holds_while_moving(comparison):
+    margin = ls_margin(comparison["_sols"]["ls"])
+    assert margin["mean"] == pytest.approx(20.0, abs=2.0)
+    assert 18.0 <= margin["min"] and margin["max"] <= 22.0
+
+
+def test_displacement_control_wastes_less_fuel(comparison):
+    c = comparison
+    # the paper's ratio 3.15 within 15 % (the absolute values follow from the assumed machine data)
+    assert c["ratio"] == pytest.approx(3.15, rel=0.15)
+    assert 0.6 <= c["eta_max_DC"] <= 0.8
+    assert c["eta_max_LS"] < c["eta_max_DC"]
+    # both lift the same load: rod work within 2 %
+    assert c["E_out_LS_J"] == pytest.approx(c["E_out_DC_J"], rel=0.02)
+    # Eq. 15 from Eq. 14 by hand
+    k = 0.40 * 0.98 * 42.5e6 * 835.0
+    assert c["V_S_DC_ml"] == pytest.approx(c["E_loss_DC_J"] / k * 1e6, rel=1e-9)
