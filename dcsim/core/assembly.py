@@ -320,9 +320,9 @@ def assemble(root: Component, name: str | None = None) -> DAE:
     equations, aliases = _eliminate_aliases(equations, kinds, syms)
     z_kept = [d for d in z if d.name not in aliases]
     by_name = {d.name: d for d in z}
-    for name, (sign, rep) in aliases.items():  # a removed unknown's start guess goes to its representative
-        if rep in by_name and by_name[rep].start == 0.0 and by_name[name].start != 0.0:
-            by_name[rep].start = sign * by_name[name].start
+    for removed, (sign, rep) in aliases.items():  # a removed unknown's start guess goes to its representative
+        if rep in by_name and by_name[rep].start == 0.0 and by_name[removed].start != 0.0:
+            by_name[rep].start = sign * by_name[removed].start
     alias_syms = [syms[n] for n in aliases]
     alias_repl = [sign * (syms[rep] if rep != ZERO else 0) for sign, rep in aliases.values()]
 

@@ -5,6 +5,8 @@ leaves on the right; energy still stored at the end leaves upwards.
 """
 from __future__ import annotations
 
+import logging
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -39,7 +41,13 @@ def sankey_plot(ledger: dict, path, title="Energy flow", min_share=0.003):
     Sankey(ax=ax, scale=1.0 / gross, unit=None, gap=0.4, format="%.0f").add(
         flows=flows, labels=labels, orientations=orients, trunklength=1.6).finish()
     ax.set_title(f"{title}\n(closure {ledger['closure_rel']:.1e}; energies over the cycle)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    axes_log = logging.getLogger("matplotlib.axes._base")
+    level = axes_log.level
+    axes_log.setLevel(logging.ERROR)  # Sankey fixes the aspect ratio; matplotlib's note about it is not for users
+    try:
+        fig.tight_layout()
+        fig.savefig(path, dpi=100)
+    finally:
+        axes_log.setLevel(level)
     plt.close(fig)
     return path

@@ -9,6 +9,9 @@
 """
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 import time as _time
 from dataclasses import dataclass
 
@@ -105,7 +108,8 @@ class Simulator:
                 r = residual(v, prm)
                 if r <= 1e-9:
                     return v
-                w = searched(guess, prm)
+                with _quiet_c_stderr():  # a KINSOL failure here is expected and handled by the next fallback
+                    w = searched(guess, prm)
                 return w if residual(w, prm) <= r else v
             self._steady = (key, (newton, _least_squares_solver(unknowns, params, res), residual), free, fixed)
         return self._steady[1:]
@@ -272,6 +276,20 @@ class Simulator:
         Y = np.array(self.out_map(n)(tt, X, Z, U, np.tile(p[:, None], (1, n)))) if n else None
         return Solution(self.dae, tt, Y, np.array(Q), p,
                         {"name": "idas", "wall_s": wall, "steps": steps, "rtol": opts.rtol, "atol": opts.atol})
+
+
+@contextlib.contextmanager
+def _quiet_c_stderr():
+    """Silence what compiled code writes to stderr (CasADi prints solver return flags there as warnings)."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with open(os.devnull, "w") as devnull:
+        os.dup2(devnull.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
 
 
 class _relative_residual:
