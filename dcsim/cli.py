@@ -57,8 +57,22 @@ def cmd_run(args) -> int:
     for kind, value in e["losses"].items():
         if kind not in ("total", "by_component"):
             print(f"    loss {kind:14s} {value / 1e3:10.4f} kJ")
+    _print_quadrants(sol)
     print(f"wrote {out}/timeseries.csv, summary.json, " + ", ".join(Path(p).name for p in summary.get("plots", [])))
     return 0
+
+
+def _print_quadrants(sol):
+    """For a single-actuator circuit of Fig. 1 (pump, cyl, cv_a, cv_b, acc): what each quadrant did."""
+    needed = ("pump.eps", "cyl.F_hyd", "cv_a.Q", "cv_b.Q", "acc.Q")
+    if not all(n in sol for n in needed):
+        return
+    from .analysis.quadrants import quadrant_table, quadrant_text
+
+    rows = quadrant_table(sol)
+    if rows:
+        print("operating quadrants (pump mode, check valve carrying (1 - alpha) A_K dx/dt, accumulator):")
+        print(quadrant_text(rows))
 
 
 def cmd_check(args) -> int:

@@ -28,9 +28,15 @@ def sankey_plot(ledger: dict, path, title="Energy flow", min_share=0.003):
     for k, v in outs.items():
         if v / gross >= min_share:
             flows.append(-v), labels.append(f"{k}\n{v / 1e3:.2f} kJ"), orients.append(0)
+    small = {}
     for k, v in sorted(ledger["losses"].items(), key=lambda kv: -kv[1]):
-        if v / gross >= min_share:
+        if v / gross >= 0.05:
             flows.append(-v), labels.append(f"{k}\n{v / 1e3:.2f} kJ ({100 * v / gross:.1f} %)"), orients.append(-1)
+        elif v / gross >= min_share:
+            small[k] = v
+    if small:  # one arrow for the small losses, their breakdown in a box: labels of thin arrows would overlap
+        total = sum(small.values())
+        flows.append(-total), labels.append(f"smaller losses\n{total / 1e3:.2f} kJ"), orients.append(-1)
     if abs(ledger["stored"]) / gross >= min_share:
         flows.append(-ledger["stored"]), labels.append(f"stored\n{ledger['stored'] / 1e3:.2f} kJ"), orients.append(1)
     rest = -sum(flows)
@@ -41,6 +47,10 @@ def sankey_plot(ledger: dict, path, title="Energy flow", min_share=0.003):
     Sankey(ax=ax, scale=1.0 / gross, unit=None, gap=0.4, format="%.0f").add(
         flows=flows, labels=labels, orientations=orients, trunklength=1.6).finish()
     ax.set_title(f"{title}\n(closure {ledger['closure_rel']:.1e}; energies over the cycle)")
+    if small:
+        text = "\n".join(f"{k}: {v / 1e3:.3f} kJ ({100 * v / gross:.1f} %)" for k, v in small.items())
+        ax.text(0.01, 0.99, "smaller losses\n" + text, transform=ax.transAxes, ha="left", va="top", fontsize=8,
+                bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"})
     axes_log = logging.getLogger("matplotlib.axes._base")
     level = axes_log.level
     axes_log.setLevel(logging.ERROR)  # Sankey fixes the aspect ratio; matplotlib's note about it is not for users
