@@ -32,10 +32,10 @@ def _moving(sol):
 
 
 def _energy(sol, owner_path, role="loss", window=None):
-    """Energy [J] of the power terms of one component (by path), over the whole run or a time window."""
+    """Energy [J] of the power terms of one ledger entry (component path, or path.part), over the run or a window."""
     total = 0.0
     for pt, e in sol.energy_terms():
-        if pt.owner.path == owner_path and pt.role == role:
+        if pt.where == owner_path and pt.role == role:
             if window is None:
                 total += e[-1]
             else:

@@ -13,7 +13,7 @@ def ledger_from_terms(terms, gross_in: float) -> dict:
         bucket = {"in": inputs, "out": outputs, "loss": losses, "stored": stored}[pt.role]
         bucket[pt.label] = bucket.get(pt.label, 0.0) + energy
         if pt.role == "loss":
-            comp = by_component.setdefault(pt.owner.path, {})
+            comp = by_component.setdefault(pt.where, {})
             comp[pt.label] = comp.get(pt.label, 0.0) + energy
     e_in, e_out = sum(inputs.values()), sum(outputs.values())
     e_loss, e_stored = sum(losses.values()), sum(stored.values())

@@ -73,10 +73,16 @@ class PowerTerm:
     label: str  # 'shaft_in', 'actuator_out', or the loss kind ('pump', 'cylinder', ...)
     expr: Any
     owner: "Component"
+    part: str = ""  # names one of several terms of the same kind in one component ('meter_in', 'meter_out')
 
     @property
     def name(self) -> str:
-        return f"{self.owner.path}.P_{self.role}_{self.label}"
+        return f"{self.owner.path}.P_{self.role}_{self.label}" + (f"_{self.part}" if self.part else "")
+
+    @property
+    def where(self) -> str:
+        """The ledger's component key: the owner's path, and the part if there is one."""
+        return f"{self.owner.path}.{self.part}" if self.part else self.owner.path
 
 
 def nearest(word: str, candidates) -> str:
@@ -292,9 +298,10 @@ class Component:
         """Power leaving the ledgered system here as useful output (work at a cylinder rod)."""
         self.powers.append(PowerTerm("out", label, expr, self))
 
-    def loss(self, kind, expr):
-        """Power dissipated into heat, of a loss kind ('pump', 'cylinder', 'lines', ...)."""
-        self.powers.append(PowerTerm("loss", kind, expr, self))
+    def loss(self, kind, expr, part: str = ""):
+        """Power dissipated into heat, of a loss kind ('pump', 'cylinder', 'lines', ...); `part` tells apart several
+        losses of one kind in one component (a valve's meter-in and meter-out edges)."""
+        self.powers.append(PowerTerm("loss", kind, expr, self, part))
 
     def stored(self, label, expr):
         """Rate of change of energy stored inside (compressed oil, gas in an accumulator)."""

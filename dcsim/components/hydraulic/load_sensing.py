@@ -154,18 +154,6 @@ class LSPump(Component):
 
 
 # --------------------------------------------------------------------------------------------- valve section
-class _LedgerEntry(Component):
-    """One ledger line of a part of its parent (no ports, no unknowns, no equations): the parent hands over the
-    power expression in its build(). Lets one component show several losses of the same kind separately."""
-
-    def __init__(self, name, kind, expr):
-        super().__init__(name)
-        self._kind, self._expr = kind, expr
-
-    def build(self):
-        self.loss(self._kind, self._expr)
-
-
 class LSValveSection(Component):
     """One proportional directional valve section (4/3, closed centre) with an upstream pressure compensator.
 
@@ -195,7 +183,7 @@ class LSValveSection(Component):
     P' is an algebraic node (no oil volume): its flow balance is the section's one real equation.
 
     Energy: no storage; port power = compensator + meter-in + meter-out throttling exactly. Each is its own
-    ledger entry of kind 'valves' (children `<section>.compensator`, `.meter_in`, `.meter_out`) and an output
+    ledger entry of kind 'valves' (parts `<section>.compensator`, `.meter_in`, `.meter_out`) and an output
     (P_compensator, P_meter_in, P_meter_out [W]).
 
     Options: spool 'ideal' (u follows the command) or 'first_order' (bandwidth f_spool).
@@ -271,8 +259,8 @@ class LSValveSection(Component):
         p_comp = q_c * dp_c
         p_in = q_PA * (pc - A.p) + q_PB * (pc - B.p)
         p_out = q_AT * (A.p - T.p) + q_BT * (B.p - T.p)
-        for name, expr in (("compensator", p_comp), ("meter_in", p_in), ("meter_out", p_out)):
-            self.add(_LedgerEntry(name, "valves", expr))
+        for part, expr in (("compensator", p_comp), ("meter_in", p_in), ("meter_out", p_out)):
+            self.loss("valves", expr, part)
         self.output("P_compensator", p_comp, "W")
         self.output("P_meter_in", p_in, "W")
         self.output("P_meter_out", p_out, "W")
