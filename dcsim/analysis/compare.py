@@ -85,7 +85,8 @@ def run_comparison(model_path, cycle=None, out="results/compare", progress=None,
     write_json(out / "comparison.json", comparison)
     from ..plots.fig7 import fig7
 
-    fig7(sols["ls"], results["ls"]["_series"], results["dc"]["_series"], out / "fig7.png")
+    cycle_name = getattr(sols["dc"].cycle, "name", "cycle")
+    fig7(sols["ls"], results["ls"]["_series"], results["dc"]["_series"], out / "fig7.png", cycle_name)
     comparison["_sols"] = sols
     return comparison
 

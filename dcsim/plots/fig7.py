@@ -7,7 +7,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def fig7(ls_sol, ls_series: dict, dc_series: dict, path):
+def fig7(ls_sol, ls_series: dict, dc_series: dict, path, cycle_name: str = "lift_7m"):
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
     ax = axes[0]
     ax.plot(ls_sol.t, ls_sol["ls_pump.p_P"] / 1e5, label="LS system pressure (pump)")
@@ -25,7 +25,7 @@ def fig7(ls_sol, ls_series: dict, dc_series: dict, path):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="best")
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Lifting the shovel 7 m: LS against displacement control (cf. paper Fig. 7)")
+    fig.suptitle(f"Cycle {cycle_name}: LS against displacement control (cf. paper Fig. 7)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
