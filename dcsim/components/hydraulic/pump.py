@@ -19,6 +19,7 @@ import math
 from ...core.component import Component, Option, Param
 from ...core.ports import HYDRAULIC, ROTATIONAL, SIGNAL
 from .. import smooth
+from .pump_losses import pump_loss_terms
 
 
 class ServoPump(Component):
@@ -81,8 +82,4 @@ class ServoPump(Component):
             dp_abs = smooth.smooth_abs(dp, 1e5)
             return (self.par("G_S") * dp_abs,
                     self.par("C_f") * self.par("V_max") * dp_abs + self.par("M_0"))
-        from ...losses.pump_map import PumpLossMap
-
-        loss_map = PumpLossMap.from_yaml(self.opt("loss_map")).scaled(self.value("V_max"))
-        T = self.value("T")  # a number: the map's coefficients are interpolated in T at build time
-        return loss_map.flow_loss(eps, omega, dp, T), loss_map.torque_loss(eps, omega, dp, T)
+        return pump_loss_terms(self, eps, omega, dp)  # the measured map (Eq. 1), scaled to V_max

@@ -11,7 +11,7 @@ fraction, omega the shaft speed [rad/s], dp = p_high_port - p_low_port in the pu
 eps * dp > 0). T is read as a number (the map's coefficients are interpolated in T when the equations are built),
 so changing T needs a rebuild; V_max is read as a number for the same reason (the map's scaling is structural).
 
-ServoPump (pump.py) has the same logic inline; it can import this function instead.
+Used by ServoPump (pump.py) and LSPump (load_sensing.py).
 """
 from __future__ import annotations
 
