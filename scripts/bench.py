@@ -3,7 +3,8 @@
     python scripts/bench.py            # the excavator, both systems, on lift_7m
     python scripts/bench.py --only dc
 
-Prints one JSON object. Aim (issue 4): each 10 s excavator cycle integrates in under 1 s on one core.
+Prints one JSON object. Aims: each 10 s excavator cycle integrates in under 1 s on one core; the sizing run on the
+excavator lift and a diagnosis of a 20 s test-rig record each under 2 minutes.
 """
 from __future__ import annotations
 
@@ -50,10 +51,13 @@ def main():
     out = {"excavator": []}
     for kind in ([args.only] if args.only else ["dc", "ls"]):
         out["excavator"].append(bench_system(kind, Path(args.model), Path(args.cycle)))
-    for name in args.extra:
-        extra = globals().get(f"bench_{name}")
-        if extra is not None:
-            out[name] = extra()
+    import importlib
+    import importlib.util
+
+    for name in args.extra:  # dcsim/analysis/<name>_bench.py provides bench_<name>() -> dict
+        module = f"dcsim.analysis.{name}_bench"
+        if importlib.util.find_spec(module) is not None:
+            out[name] = getattr(importlib.import_module(module), f"bench_{name}")()
     out["peak_rss_MB"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)
     print(json.dumps(out, indent=2))
 
