@@ -49,18 +49,35 @@ def system_figures(sol, constants: FuelConstants) -> dict:
     }
 
 
+def overrides_for(overrides: dict | None, kind: str) -> dict:
+    """The overrides for one system: plain keys go to both, 'ls:key' / 'dc:key' only to that system."""
+    out = {}
+    for key, value in (overrides or {}).items():
+        prefix, sep, rest = key.partition(":")
+        if not sep:
+            out[key] = value
+        elif prefix in ("ls", "dc"):
+            if prefix == kind:
+                out[rest] = value
+        else:
+            raise ValueError(f"--set {key}: a system prefix must be 'ls:' or 'dc:'")
+    return out
+
+
 def run_comparison(model_path, cycle=None, out="results/compare", progress=None, overrides=None) -> dict:
+    """Both systems on one cycle. out=None writes nothing (the Python API: dcsim.compare)."""
     from ..api import Model
 
-    out = Path(out)
+    out = Path(out) if out is not None else None
     results, sols = {}, {}
     constants = None
     for kind in ("ls", "dc"):
-        model = Model.load(model_path, overrides, system=kind)
+        model = Model.load(model_path, overrides_for(overrides, kind), system=kind)
         constants = FuelConstants.from_mapping(model.data.get("fuel"))
         sol = model.simulate(cycle, progress=progress)
         cyc = model.resolve_cycle(cycle)
-        write_run(sol, out / kind, model.source, cyc.source if cyc else "")
+        if out is not None:
+            write_run(sol, out / kind, model.source, cyc.source if cyc else "")
         sols[kind] = sol
         results[kind] = system_figures(sol, constants)
     ls, dc = results["ls"], results["dc"]
@@ -82,17 +99,20 @@ def run_comparison(model_path, cycle=None, out="results/compare", progress=None,
         "model": str(model_path),
         "cycle": str(cycle) if cycle else "model default",
     }
-    write_json(out / "comparison.json", comparison)
-    from ..plots.fig7 import fig7
+    comparison["_series"] = {k: results[k]["_series"] for k in results}
+    if out is not None:
+        write_json(out / "comparison.json", {k: v for k, v in comparison.items() if k != "_series"})
+        from ..plots.fig7 import fig7
 
-    cycle_name = getattr(sols["dc"].cycle, "name", "cycle")
-    fig7(sols["ls"], results["ls"]["_series"], results["dc"]["_series"], out / "fig7.png", cycle_name)
+        cycle_name = getattr(sols["dc"].cycle, "name", "cycle")
+        fig7(sols["ls"], results["ls"]["_series"], results["dc"]["_series"], out / "fig7.png", cycle_name)
     comparison["_sols"] = sols
     return comparison
 
 
-def format_table(c: dict) -> str:
-    rows = [
+def table_rows(c: dict) -> list[tuple]:
+    """(quantity, LS, DC, paper LS / DC) rows of the comparison table; None where a system has no value."""
+    return [
         ("fuel for hydraulic losses V_S [ml]", c["V_S_LS_ml"], c["V_S_DC_ml"], "21.46 / 6.8"),
         ("ratio V_S,LS / V_S,DC [-]", c["ratio"], None, "3.15"),
         ("loss energy (Eq. 14) [kJ]", c["E_loss_LS_J"] / 1e3, c["E_loss_DC_J"] / 1e3, "298.5 / 94.6 (implied)"),
@@ -102,6 +122,10 @@ def format_table(c: dict) -> str:
         ("tool point lift [m]", c["tool_lift_m"]["ls"], c["tool_lift_m"]["dc"], "7.0"),
         ("LS margin while moving [bar]", c["ls_margin_bar"], None, "20"),
     ]
+
+
+def format_table(c: dict) -> str:
+    rows = table_rows(c)
     lines = [f"{'':38s} {'LS':>10s} {'DC':>10s}   paper (LS / DC)"]
     for name, a, b, paper in rows:
         fa = f"{a:10.3f}" if a is not None else " " * 10

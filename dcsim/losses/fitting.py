@@ -22,9 +22,9 @@ CSV columns (any unit of the right dimension; the units shown are what dcsim wri
 """
 from __future__ import annotations
 
-import matplotlib
+from ..plots import use_headless_backend
 
-matplotlib.use("Agg")
+use_headless_backend()  # Agg for the CLI, the inline backend left alone in Jupyter
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 

@@ -1,13 +1,14 @@
 """The paper's Fig. 7: LS system and LS pressure; P_e and P of the LS system; P_e and P of the DC system."""
 from __future__ import annotations
 
-import matplotlib
+from . import finish, use_headless_backend
 
-matplotlib.use("Agg")
+use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def fig7(ls_sol, ls_series: dict, dc_series: dict, path, cycle_name: str = "lift_7m"):
+def fig7(ls_sol, ls_series: dict, dc_series: dict, path=None, cycle_name: str = "lift_7m"):
+    """The three panels of Fig. 7; writes `path` (and returns it) or returns the Figure when path is None."""
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
     ax = axes[0]
     ax.plot(ls_sol.t, ls_sol["ls_pump.p_P"] / 1e5, label="LS system pressure (pump)")
@@ -27,6 +28,4 @@ def fig7(ls_sol, ls_series: dict, dc_series: dict, path, cycle_name: str = "lift
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"Cycle {cycle_name}: LS against displacement control (cf. paper Fig. 7)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return finish(fig, path)

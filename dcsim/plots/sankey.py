@@ -1,63 +1,91 @@
 """Energy flow diagram (the paper's Fig. 2) from the ledger, with matplotlib's Sankey.
 
 Inputs (shaft, pressure sources) enter on the left; every loss kind leaves downwards; the useful output (rod work)
-leaves on the right; energy still stored at the end leaves upwards.
+leaves on the right; energy still stored at the end leaves upwards. Loss kinds below `merge_share` of the input
+(and every smaller one)
+leave together as one arrow that names them, so that labels do not overlap.
 """
 from __future__ import annotations
 
 import logging
+import textwrap
 
-import matplotlib
+from . import finish, use_headless_backend
 
-matplotlib.use("Agg")
+use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.sankey import Sankey  # noqa: E402
 
+# ledger labels as a hydraulics engineer reads them
+NAMES = {"shaft_in": "shaft (pump drive)", "actuator_out": "rod work", "pressure_source": "pressure source",
+         "pump": "pumps", "relief": "relief valves", "check_valves": "check valves", "charge_pump": "charge pump",
+         "shut_off": "shut-off valves", "lines": "lines and hoses", "cylinder": "cylinders", "valves": "valves"}
 
-def sankey_plot(ledger: dict, path, title="Energy flow", min_share=0.003):
+
+def pretty(label: str) -> str:
+    return NAMES.get(label, label.replace("_", " "))
+
+
+def sankey_plot(ledger: dict, path=None, title="Energy flow", min_share=0.003, merge_share=0.02):
+    """The Sankey of one run's ledger; writes `path` (returns it) or returns the Figure when path is None."""
     inputs = {k: v for k, v in ledger["in"].items() if v > 0}
     gross = sum(inputs.values())
     if gross <= 0:
         return None
-    flows, labels, orients = [], [], []
+    flows, labels, orients, lengths = [], [], [], []
+
+    def arrow(value, label, orient, length=0.5):
+        flows.append(value), labels.append(label), orients.append(orient), lengths.append(length)
+
     for k, v in inputs.items():
-        flows.append(v), labels.append(f"{k}\n{v / 1e3:.2f} kJ"), orients.append(0)
+        arrow(v, f"{pretty(k)}\n{v / 1e3:.2f} kJ", 0)
     negative_in = {k: -v for k, v in ledger["in"].items() if v < 0}  # recovered into a source (regeneration)
-    outs = {**{f"out: {k}": v for k, v in ledger["out"].items()},
-            **{f"returned: {k}": v for k, v in negative_in.items()}}
+    outs = {**{pretty(k): v for k, v in ledger["out"].items()},
+            **{f"returned to {pretty(k)}": v for k, v in negative_in.items()}}
     for k, v in outs.items():
         if v / gross >= min_share:
-            flows.append(-v), labels.append(f"{k}\n{v / 1e3:.2f} kJ"), orients.append(0)
-    small = {}
-    for k, v in sorted(ledger["losses"].items(), key=lambda kv: -kv[1]):
-        if v / gross >= 0.05:
-            flows.append(-v), labels.append(f"{k}\n{v / 1e3:.2f} kJ ({100 * v / gross:.1f} %)"), orients.append(-1)
-        elif v / gross >= min_share:
-            small[k] = v
-    if small:  # one arrow for the small losses, their breakdown in a box: labels of thin arrows would overlap
-        total = sum(small.values())
-        flows.append(-total), labels.append(f"smaller losses\n{total / 1e3:.2f} kJ"), orients.append(-1)
-    if abs(ledger["stored"]) / gross >= min_share:
-        flows.append(-ledger["stored"]), labels.append(f"stored\n{ledger['stored'] / 1e3:.2f} kJ"), orients.append(1)
+            arrow(-v, f"{k}\n{v / 1e3:.2f} kJ ({100 * v / gross:.1f} %)", 0)
+    big = {k: v for k, v in ledger["losses"].items() if v / gross >= merge_share}
+    small = {k: v for k, v in ledger["losses"].items() if k not in big and v > 0}
+    # matplotlib draws the first downward arrow rightmost: the largest loss leaves next to the input, and
+    # neighbouring arrows alternate between a long and a short path so that their labels do not overlap
+    downs = sorted(big.items(), key=lambda kv: kv[1])
+    if small:
+        v_small = sum(small.values())
+        names = ", ".join(pretty(k) for k, _ in sorted(small.items(), key=lambda kv: -kv[1]))
+        downs.insert(0, (None, v_small, names))
+    for j, item in enumerate(downs):
+        if item[0] is None:
+            _, v, names = item
+            names = "\n".join(textwrap.wrap(f"({names})", 26))
+            label = f"other losses\n{v / 1e3:.2f} kJ ({100 * v / gross:.1f} %)\n{names}"
+        else:
+            k, v = item
+            label = f"{pretty(k)}\n{v / 1e3:.2f} kJ ({100 * v / gross:.1f} %)"
+        arrow(-v, label, -1, 0.8 - 0.45 * (j % 2))
+    stored = ledger["stored"]
+    if abs(stored) / gross >= min_share:  # energy left in the accumulators and masses, or taken out of them
+        label = "stored at the end" if stored > 0 else "taken from storage"
+        arrow(-stored, f"{label}\n{abs(stored) / 1e3:.2f} kJ", 1, 0.35)
     rest = -sum(flows)
     if abs(rest) / gross >= min_share:  # what the small terms add up to, so the diagram closes
-        flows.append(rest), labels.append(f"other\n{-rest / 1e3:.2f} kJ"), orients.append(-1)
-    fig, ax = plt.subplots(figsize=(9, 5.5))
+        arrow(rest, f"rest\n{-rest / 1e3:.2f} kJ", -1, 0.35)
+    fig, ax = plt.subplots(figsize=(9.5, 6))
     ax.axis("off")
-    Sankey(ax=ax, scale=1.0 / gross, unit=None, gap=0.4, format="%.0f").add(
-        flows=flows, labels=labels, orientations=orients, trunklength=1.6).finish()
-    ax.set_title(f"{title}\n(closure {ledger['closure_rel']:.1e}; energies over the cycle)")
-    if small:
-        text = "\n".join(f"{k}: {v / 1e3:.3f} kJ ({100 * v / gross:.1f} %)" for k, v in small.items())
-        ax.text(0.01, 0.99, "smaller losses\n" + text, transform=ax.transAxes, ha="left", va="top", fontsize=8,
-                bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"})
+    sankey = Sankey(ax=ax, scale=1.0 / gross, unit=None, gap=0.55, format="%.0f")
+    sankey.add(flows=flows, labels=labels, orientations=orients, pathlengths=lengths, trunklength=1.8,
+               facecolor="#9ecae1", edgecolor="#3a6f95", linewidth=1.0)
+    diagrams = sankey.finish()
+    ax.set_adjustable("box")  # keep Sankey's equal aspect by the axes box: no note on fixed limits at draw time
+    for text in diagrams[0].texts:
+        text.set_fontsize(9)
+        text.set_bbox({"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0})
+    ax.set_title(f"{title}\nenergies over the cycle; ledger closure {ledger['closure_rel']:.1e}")
     axes_log = logging.getLogger("matplotlib.axes._base")
     level = axes_log.level
     axes_log.setLevel(logging.ERROR)  # Sankey fixes the aspect ratio; matplotlib's note about it is not for users
     try:
         fig.tight_layout()
-        fig.savefig(path, dpi=100)
+        return finish(fig, path, dpi=100)
     finally:
         axes_log.setLevel(level)
-    plt.close(fig)
-    return path

@@ -1,15 +1,22 @@
-"""The plots every run writes: pressures, flows, motion, power, and the energy flow (Sankey) from the ledger."""
+"""The plots every run writes: pressures, flows, motion, power, and the energy flow (Sankey) from the ledger.
+
+Each plot_* function returns the Figure when called without a path (Jupyter) and writes a PNG when given one.
+Series that repeat another one (the same pressure on both ends of a short line, the same flow seen from the two
+components of a node) are drawn once and named together in the legend ('cyl.A.Q = -line_a.B.Q').
+"""
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+from . import finish, use_headless_backend
 
-matplotlib.use("Agg")
+use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..io.units import to_display  # noqa: E402
+
+MAX_SERIES = 16
 
 
 def _by_unit(sol, unit, exclude=()):
@@ -17,36 +24,102 @@ def _by_unit(sol, unit, exclude=()):
     return [n for n in names if not any(e in n for e in exclude)]
 
 
-def _plot_group(sol, names, path, title):
+def merge_repeats(series, rel_tol=2e-3):
+    """[(name, values)] -> [(label, values)]: a series equal to an earlier one (or to its negative) within rel_tol
+    of the larger range joins that one's label instead of drawing a second, hidden curve."""
+    kept: list[list] = []
+    for name, v in series:
+        scale = max(float(np.ptp(v)), float(np.max(np.abs(v))), 1e-30)
+        for entry in kept:
+            w = entry[1]
+            tol = rel_tol * max(scale, float(np.ptp(w)), float(np.max(np.abs(w))))
+            if np.max(np.abs(v - w)) <= tol:
+                entry[0].append(name)
+                break
+            if np.max(np.abs(v + w)) <= tol:
+                entry[0].append(f"-{name}")
+                break
+        else:
+            kept.append([[name], v])
+    return [(_label(names), v) for names, v in kept]
+
+
+def _label(names):
+    if len(names) <= 3:
+        return " = ".join(names)
+    return f"{names[0]} = {names[1]} (and {len(names) - 2} more equal)"
+
+
+def plot_group(sol, names, path=None, title="", quantity="", merge=True, max_series=MAX_SERIES):
+    """One axis of variables sharing a unit, in display units; None when there is nothing to draw."""
     if not names:
         return None
-    fig, ax = plt.subplots(figsize=(9, 4))
-    for n in names[:16]:
-        v, u = to_display(sol[n], sol.unit(n))
-        ax.plot(sol.t, v, label=n)
+    series, unit = [], None
+    for n in names:
+        v, unit = to_display(sol[n], sol.unit(n))
+        series.append((n, np.asarray(v, dtype=float)))
+    if merge:
+        series = merge_repeats(series)
+    outside = len(series) > 5  # a long legend goes to the right of the axis, not over the curves
+    fig, ax = plt.subplots(figsize=(11.5 if outside else 9, 4.2))
+    styles = ["-", "--", ":", "-."]
+    for j, (label, v) in enumerate(series[:max_series]):
+        ax.plot(sol.t, v, styles[(j // 10) % len(styles)], label=label)
     ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"[{u}]")
-    ax.set_title(title)
+    ax.set_ylabel(f"{quantity} [{unit}]".strip())
+    ax.set_title(title + (f" (first {max_series} of {len(series)})" if len(series) > max_series else ""))
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, ncol=2, loc="best")
+    if outside:
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    else:
+        ax.legend(fontsize=8, loc="best")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return finish(fig, path, dpi=100)
+
+
+def pressure_names(sol):
+    """Pressures that are states (chamber, line and accumulator pressures)."""
+    return [d.name for d in sol.dae.x if d.unit == "Pa"]
+
+
+def flow_names(sol):
+    """Port flows that change during the run."""
+    return [n for n in sol.dae.y_names if n.endswith((".Q", ".Q_A_out", ".Q_out"))
+            and sol.unit(n) == "m3/s" and np.ptp(sol[n]) > 1e-9]
+
+
+def motion_names(sol):
+    return [d.name for d in sol.dae.x if d.unit == "m"] + [n for n in sol.dae.u_names if sol.unit(n) == "m"]
+
+
+def power_names(sol):
+    return [n for n in sol.dae.y_names if ".P_in_" in n or ".P_out_" in n]
+
+
+def plot_pressures(sol, path=None, names=None, title="Pressures"):
+    return plot_group(sol, names or pressure_names(sol), path, title, "pressure")
+
+
+def plot_flows(sol, path=None, names=None, title="Flows (positive into the named component's port)"):
+    return plot_group(sol, names or flow_names(sol), path, title, "flow")
+
+
+def plot_motion(sol, path=None, names=None, title="Positions and references"):
+    return plot_group(sol, names or motion_names(sol), path, title, "position")
+
+
+def plot_power_terms(sol, path=None, names=None, title="Power in and out of the hydraulic system"):
+    return plot_group(sol, names or power_names(sol), path, title, "power")
 
 
 def standard_plots(sol, out: Path) -> list[Path]:
     out = Path(out)
-    made = []
-    states_p = [d.name for d in sol.dae.x if d.unit == "Pa"]
-    made.append(_plot_group(sol, states_p, out / "pressures.png", "Pressures (states)"))
-    flows = [n for n in sol.dae.y_names if n.endswith((".Q", ".Q_A_out", ".Q_out"))
-             and sol.unit(n) == "m3/s" and np.ptp(sol[n]) > 1e-9]
-    made.append(_plot_group(sol, flows, out / "flows.png", "Flows"))
-    motion = [d.name for d in sol.dae.x if d.unit == "m"] + [n for n in sol.dae.u_names if sol.unit(n) == "m"]
-    made.append(_plot_group(sol, motion, out / "motion.png", "Positions and references"))
-    powers = [n for n in sol.dae.y_names if ".P_in_" in n or ".P_out_" in n]
-    made.append(_plot_group(sol, powers, out / "power.png", "Power in and out of the hydraulic system"))
+    made = [
+        plot_pressures(sol, out / "pressures.png", title="Pressures (states)"),
+        plot_flows(sol, out / "flows.png"),
+        plot_motion(sol, out / "motion.png"),
+        plot_power_terms(sol, out / "power.png"),
+    ]
     from .sankey import sankey_plot
 
     made.append(sankey_plot(sol.ledger(), out / "sankey.png", title=f"Energy flow: {sol.dae.name}"))

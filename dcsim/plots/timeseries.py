@@ -1,15 +1,23 @@
 """Time plots in display units (bar, L/min, kW), one axis per unit."""
 from __future__ import annotations
 
-import matplotlib
+from . import use_headless_backend
 
-matplotlib.use("Agg")
+use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ..io.units import to_display  # noqa: E402
 
 
+# what a display unit measures, for axis labels such as 'pressure [bar]'
+QUANTITY = {"bar": "pressure", "L/min": "flow", "kW": "power", "m": "position", "m/s": "velocity", "N": "force",
+            "rpm": "speed", "cm3/rev": "displacement", "kJ": "energy", "L": "volume", "N*m": "torque",
+            "m/s2": "acceleration", "rad": "angle", "1": "fraction"}
+
+
 def plot_signals(sol, names, path=None, title=None, ax=None):
+    """Variables against time in display units, one axis per unit. Returns the Figure (path given: also writes
+    it; ax given: draws into that axis)."""
     names = [names] if isinstance(names, str) else list(names)
     groups: dict[str, list] = {}
     for n in names:
@@ -23,7 +31,7 @@ def plot_signals(sol, names, path=None, title=None, ax=None):
     for a, (unit, series) in zip(axes, groups.items()):
         for n, v in series:
             a.plot(sol.t, v, label=n)
-        a.set_ylabel(f"[{unit}]")
+        a.set_ylabel(f"{QUANTITY.get(unit, '')} [{unit}]".strip())
         a.grid(True, alpha=0.3)
         a.legend(fontsize=7, loc="best")
     axes[-1].set_xlabel("time [s]")
@@ -33,4 +41,6 @@ def plot_signals(sol, names, path=None, title=None, ax=None):
     if path:
         fig.savefig(path, dpi=110)
         plt.close(fig)
+    elif ax is None:
+        plt.close(fig)  # detached from pyplot: Jupyter shows the returned figure once
     return fig

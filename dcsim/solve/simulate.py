@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import sys
 import time as _time
@@ -283,7 +284,8 @@ def _quiet_c_stderr():
     """Silence what compiled code writes to stderr (CasADi prints solver return flags there as warnings)."""
     sys.stderr.flush()
     saved = os.dup(2)
-    with open(os.devnull, "w") as devnull:
+    with open(os.devnull, "w") as devnull, contextlib.redirect_stderr(io.StringIO()):
+        # both: the process's stderr (a terminal) and Python's sys.stderr (a Jupyter kernel routes CasADi there)
         os.dup2(devnull.fileno(), 2)
         try:
             yield

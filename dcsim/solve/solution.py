@@ -90,8 +90,31 @@ class Solution:
                 f"{led['out_total'] / 1e3:.3f} kJ, losses {led['loss_total'] / 1e3:.3f} kJ, closure "
                 f"{led['closure_rel']:.2e}")
 
+    def ledger_rows(self) -> list[tuple[str, str, float, float]]:
+        """(role, name, energy kJ, share of the gross input %) rows of the energy balance, losses by kind."""
+        led = self.ledger()
+        gross = max(led["gross_in"], 1e-12)
+        rows = [("in", k, v) for k, v in led["in"].items()] + [("out", k, v) for k, v in led["out"].items()]
+        rows += [("loss", k, v) for k, v in sorted(led["losses"].items(), key=lambda kv: -kv[1])]
+        rows += [("loss", "total", led["loss_total"]), ("stored", "change over the run", led["stored"]),
+                 ("residual", "in - out - losses - stored", led["residual"])]
+        return [(role, name, e / 1e3, 100 * e / gross) for role, name, e in rows]
+
     def _repr_html_(self):
-        return f"<pre>{self.summary_text()}</pre>"
+        """Jupyter: the run's summary and its energy balance by loss kind in kJ."""
+        import html
+
+        led = self.ledger()
+        head = (f"<b>{html.escape(self.dae.name)}</b>: t = {self.t[0]:.3g} .. {self.t[-1]:.3g} s, "
+                f"{len(self.t)} output points, {self.solver['steps']} IDAS steps in {self.solver['wall_s']:.2f} s; "
+                f"{len(self.names)} variables (<code>sol.find('.pA')</code>, <code>sol['name']</code> in SI, "
+                f"<code>sol.unit(name)</code>); ledger closure {led['closure_rel']:.1e}")
+        body = "".join(
+            f"<tr><td>{role}</td><td style='text-align:left'>{html.escape(name)}</td>"
+            f"<td style='text-align:right'>{kj:.3f}</td><td style='text-align:right'>{pct:.1f}</td></tr>"
+            for role, name, kj, pct in self.ledger_rows())
+        return (f"<div>{head}<table><thead><tr><th>role</th><th>kind</th><th>energy [kJ]</th>"
+                f"<th>share of gross input [%]</th></tr></thead><tbody>{body}</tbody></table></div>")
 
     def __repr__(self):
         return f"<Solution {self.summary_text()}>"

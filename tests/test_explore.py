@@ -1,0 +1,54 @@
+"""The notebook helpers: plots return Figures with units on the axes, Solution's HTML view, merged repeated
+series, per-system comparison overrides."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+import dcsim
+from dcsim.analysis.compare import overrides_for
+from dcsim.plots.standard import merge_repeats
+
+
+@pytest.mark.parametrize("plot, unit", [(dcsim.plot_pressures, "[bar]"), (dcsim.plot_flows, "[L/min]"),
+                                        (dcsim.plot_motion, "[m]"), (dcsim.plot_powers, "[kW]")])
+def test_plots_return_figures_with_units(rig_solution, plot, unit):
+    fig = plot(rig_solution)
+    assert isinstance(fig, Figure)
+    assert any(unit in ax.get_ylabel() for ax in fig.axes), [ax.get_ylabel() for ax in fig.axes]
+    assert all(ax.get_xlabel() in ("", "time [s]") for ax in fig.axes)
+
+
+def test_plots_write_a_file_when_given_a_path(rig_solution, tmp_path):
+    assert dcsim.plot_sankey(rig_solution, path=tmp_path / "s.png") == tmp_path / "s.png"
+    assert (tmp_path / "s.png").stat().st_size > 1000
+    assert isinstance(dcsim.plot_sankey(rig_solution), Figure)
+    fig = rig_solution.plot(["cyl.pA", "cyl.pB"])
+    assert fig.axes[0].get_ylabel() == "pressure [bar]"
+
+
+def test_solution_html_shows_the_ledger_in_kJ(rig_solution):
+    page = rig_solution._repr_html_()
+    led = rig_solution.ledger()
+    assert "energy [kJ]" in page and "<table>" in page
+    for kind, energy in led["losses"].items():
+        assert kind in page
+    assert f"{led['out']['actuator_out'] / 1e3:.3f}" in page
+    rows = rig_solution.ledger_rows()
+    assert rows[0][0] == "in" and rows[-1][0] == "residual"
+
+
+def test_repeated_series_are_drawn_once():
+    t = np.linspace(0, 1, 50)
+    a = np.sin(t)
+    merged = merge_repeats([("a", a), ("b", -a), ("c", a + 1e-9), ("d", np.cos(t))])
+    assert [label for label, _ in merged] == ["a = -b = c", "d"]
+
+
+def test_comparison_overrides_per_system():
+    o = {"engine.n": "1700 rpm", "ls:ls_pump.dp_margin": "15 bar", "dc:boom_left_unit.pump.V_max": "80 cm3/rev"}
+    assert overrides_for(o, "ls") == {"engine.n": "1700 rpm", "ls_pump.dp_margin": "15 bar"}
+    assert overrides_for(o, "dc") == {"engine.n": "1700 rpm", "boom_left_unit.pump.V_max": "80 cm3/rev"}
+    with pytest.raises(ValueError, match="prefix"):
+        overrides_for({"xx:a.b": 1}, "dc")
