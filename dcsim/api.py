@@ -14,7 +14,7 @@ from pathlib import Path
 from .core.assembly import assemble
 from .core.component import Component, ModelError
 from .cycles.cycle import Cycle
-from .io.model_yaml import YamlError, build_system, merged_model_dict
+from .io.model_yaml import YamlError, build_system, mark_design, merged_model_dict
 from .io.units import to_si
 from .solve.simulate import SimulationError, Simulator, SolverOptions
 
@@ -47,6 +47,8 @@ class Model:
             machine = BUILDERS[data["builder"]](data, path)
             variant = system or machine.default_system
             built = machine.system(variant)
+            if variant == "dc":  # the design variables are the DC machine's low-pressure source
+                mark_design(built, data.get("design"), path)
         else:
             if system is not None:
                 raise YamlError(f"{path}: --system {system}: this model has no system variants")

@@ -53,5 +53,17 @@ ls:
      f_c: 8 Hz}                 # margin loop: LS pumps of this size answer a flow step in about 60-100 ms
   section: {dp_comp: 15 bar, u_design: 0.8, a_leak: 1e-5}   # compensator setting below the 20 bar margin
   relief: {p_set: 350 bar}
+design:                        # dcsim size: the DC machine's low-pressure source (bounds for the optimisation)
+  acc.V0: [5 L, 60 L]
+  acc.p0: [5 bar, 20 bar]
+  boom_left_unit.charge_pump.V: [5 cm3/rev, 40 cm3/rev]
+sizing:
+  line_pressure: acc.p
+  accumulator: acc
+  losses: [boom_left_unit.charge_pump, boom_left_unit.relief]   # charge pump and low-pressure relief
+  p_min: 16 bar                # check valves (1.5 bar) and pump inlets keep well above cavitation
+  p_max: 29 bar                # below the 30 bar low-pressure relief
+  weights: [0, 50, 500]        # J per litre of accumulator
+  mesh_dt: 100 ms              # the mesh check reports what this resolves (Radau is L-stable for the rest)
 fuel: {eta_diesel: 0.40, eta_mech: 0.98, H: 42.5 MJ/kg, rho: 835 kg/m3}   # paper, Eq. 15
 run: {cycle: ../cycles/lift_7m.yaml, rtol: 1e-5, atol: 1e-6}

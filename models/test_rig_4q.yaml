@@ -61,4 +61,12 @@ design:                       # low-pressure source sizing (the paper: optimise 
   acc.V0: [0.5 L, 10 L]
   acc.p0: [5 bar, 25 bar]
   cp.V: [1 cm3/rev, 10 cm3/rev]
+sizing:                       # dcsim size: what the design variables above must achieve
+  line_pressure: acc.p         # the low-pressure line's pressure (state of the accumulator)
+  accumulator: acc
+  losses: [cp, rv_lp]          # the objective: energy lost in the charge pump and the low-pressure relief
+  p_min: 15 bar                # above the pump inlet's and the check valves' cavitation limit, with margin
+  p_max: 24.5 bar              # below the low-pressure relief's 25 bar setting
+  weights: [0, 100, 1000]      # J per litre of accumulator: the Pareto front's trade-off
+  mesh_dt: 20 ms
 run: {cycle: ../cycles/four_quadrant.yaml, rtol: 1e-6, atol: 1e-6}

@@ -25,7 +25,7 @@ from ..core.component import Component, ModelError, System, nearest
 from .units import UnitError, to_si
 
 MODEL_KEYS = ("name", "description", "fluid", "include", "components", "connections", "design", "run", "notes",
-              "builder")
+              "builder", "sizing")
 FLUID_KEYS = {"beta": "Pa", "rho": "kg/m3", "T": "K", "nu_40": "m2/s", "nu_100": "m2/s"}
 
 
@@ -146,14 +146,21 @@ def build_system(data: dict, path: Path, overrides: dict | None = None) -> Syste
         if not isinstance(conn, list) or len(conn) < 2:
             raise YamlError(f"{path}: connections[{i}]: expected a list of at least two port names, got {conn!r}")
         system.connect(*conn)
-    for key, bounds in (data.get("design") or {}).items():
-        comp_name, _, param = key.rpartition(".")
-        if comp_name not in system.children:
-            raise YamlError(f"{path}: design.{key}: no component '{comp_name}'{nearest(comp_name, system.children)}")
+    mark_design(system, data.get("design"), path)
+    return system
+
+
+def mark_design(system: System, design: dict | None, path):
+    """Mark the `design:` parameters ({'acc.V0': [lower, upper]}) of a built system as design variables."""
+    for key, bounds in (design or {}).items():
+        comp_path, _, param = key.rpartition(".")
+        try:
+            comp = system[comp_path]
+        except ModelError as exc:
+            raise YamlError(f"{path}: design.{key}: {exc}") from None
         if not (isinstance(bounds, list) and len(bounds) == 2):
             raise YamlError(f"{path}: design.{key}: expected [lower, upper] with units, got {bounds!r}")
         try:
-            system.children[comp_name].mark_design(param, *bounds)
+            comp.mark_design(param, *bounds)
         except ModelError as exc:
             raise YamlError(f"{path}: design.{key}: {exc}") from None
-    return system

@@ -31,7 +31,7 @@ from .excavator_geometry import load_mechanics
 from .task_space import LEVEL_SHOVEL, RedundancyRule, inverse_kinematics, lift_path
 
 SECTIONS = ("name", "description", "builder", "mechanics", "fluid", "engine", "drives", "cylinder", "lines", "dc", "ls",
-            "fuel", "run", "notes", "_base", "components", "connections", "design", "include")
+            "fuel", "run", "notes", "_base", "components", "connections", "design", "include", "sizing")
 
 
 def _comp(type_name, name, values, where):

@@ -1,0 +1,310 @@
+"""Sizing the low-pressure source (charge pump and accumulator) by optimal control on the simulator's own DAE.
+
+The paper: "the size of the low pressure source (pump (4) and accumulator (5)) should be optimized according to
+typical working cycles". The assembled DAE that IDAS integrates is transcribed by Radau collocation
+(`dcsim.solve.collocation`), the parameters marked `design:` in the model become decision variables, and
+
+    minimise   E_loss(charge pump) + E_loss(low-pressure relief) + w * V0_accumulator
+    subject to p_min <= p_LP(t) <= p_max                     no cavitation / below the low-pressure relief
+               V_gas(t) >= V0 (1 / r_max)^(1 / kappa)        the accumulator's compression ratio r_max (4 : 1)
+               p0 <= 0.9 p_min                               precharge below the lowest working pressure
+               p_LP(T) = p_LP(0)                             periodic: the thousandth cycle looks the same
+
+A sweep over w gives the Pareto front of losses against accumulator size. Every optimum is re-simulated with
+IDAS; the constraints are checked there and the largest collocation-IDAS difference is reported.
+
+The model says what to size in a `sizing:` section (defaults in SIZING_DEFAULTS):
+
+    sizing:
+      line_pressure: acc.p            # the low-pressure line's pressure state
+      accumulator: acc                # its accumulator component
+      losses: [cp, rv_lp]             # components whose losses the objective counts
+      p_min: 15 bar
+      p_max: 28 bar
+      weights: [0, 200, 1000]         # J per litre of accumulator volume
+      mesh_dt: 20 ms
+"""
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..core.component import ModelError, nearest
+from ..io.units import to_si
+
+SIZING_DEFAULTS = {
+    "line_pressure": "acc.p",
+    "accumulator": "acc",
+    "losses": [],
+    "p_min": "15 bar",
+    "p_max": "28 bar",
+    "compression_ratio_max": 4.0,
+    "weights": [0.0, 200.0, 1000.0],
+    "mesh_dt": None,
+    "degree": 3,
+    "max_iter": 200,
+}
+
+
+class SizingError(RuntimeError):
+    """The bounds cannot be met: the message says which constraint binds and where in the cycle."""
+
+    def __init__(self, message, report: dict | None = None):
+        super().__init__(message)
+        self.report = report or {}
+
+
+@dataclass
+class SizingSetup:
+    line_pressure: str
+    accumulator: str
+    loss_owners: list
+    p_min: float
+    p_max: float
+    r_max: float
+    weights: list
+    mesh_dt: float | None
+    degree: int
+    max_iter: int
+    design: dict = field(default_factory=dict)  # parameter name -> (lower, upper) SI
+
+    @classmethod
+    def from_model(cls, model) -> "SizingSetup":
+        raw = {**SIZING_DEFAULTS, **(model.data.get("sizing") or {})}
+        unknown = set(raw) - set(SIZING_DEFAULTS)
+        if unknown:
+            key = sorted(unknown)[0]
+            raise ModelError(f"{model.source}: sizing.{key}: unknown key{nearest(key, SIZING_DEFAULTS)}; valid: "
+                             f"{', '.join(SIZING_DEFAULTS)}")
+        dae = model.dae
+        design = {d.name: d.design for d in dae.p if d.design is not None}
+        if not design:
+            raise ModelError(f"{model.source}: no design variables: mark some under 'design:' (e.g. acc.V0: [1 L, "
+                             f"20 L])")
+        if raw["line_pressure"] not in dae.x_names:
+            raise ModelError(f"{model.source}: sizing.line_pressure: '{raw['line_pressure']}' is not a state"
+                             f"{nearest(raw['line_pressure'], dae.x_names)}")
+        owners = {pt.where for pt in dae.powers}
+        for o in raw["losses"]:
+            if o not in owners:
+                raise ModelError(f"{model.source}: sizing.losses: no losses booked by '{o}'{nearest(o, owners)}")
+        dt = to_si(raw["mesh_dt"], "s") if raw["mesh_dt"] is not None else None
+        return cls(raw["line_pressure"], raw["accumulator"], list(raw["losses"]), to_si(raw["p_min"], "Pa"),
+                   to_si(raw["p_max"], "Pa"), float(raw["compression_ratio_max"]),
+                   [float(to_si(w, "J/L")) if isinstance(w, str) else float(w) for w in raw["weights"]], dt,
+                   int(raw["degree"]), int(raw["max_iter"]), design)
+
+
+def _loss_terms(dae, owners):
+    return [pt.name for pt in dae.powers if pt.role == "loss" and (pt.where in owners or pt.owner.path in owners)]
+
+
+def _build(model, cycle, setup: SizingSetup, weight: float, start, warm=None):
+    """The collocation problem for one weight; `start` is the IDAS run of the initial design (its initial state
+    is the problem's, so the steady start is computed once), `warm` the previous solution or that run."""
+    from ..solve.collocation import Collocation
+
+    col = Collocation.from_model(model, cycle, dt=setup.mesh_dt, degree=setup.degree, free=setup.design,
+                                 x0=start, warm_start=warm if warm is not None else start)
+    col.make_periodic([setup.line_pressure])
+    col.add_path_bounds(setup.line_pressure, lower=setup.p_min, upper=setup.p_max)
+    acc = setup.accumulator
+    V0 = col.param(f"{acc}.V0")
+    kappa = col.param(f"{acc}.kappa")
+    if f"{acc}.V_gas" in model.dae.y_names:
+        # the compression ratio limit of a bladder accumulator: V_gas >= V0 (1 / r_max)^(1 / kappa)
+        col.opti.subject_to(col.signal(f"{acc}.V_gas") / V0 >= (1.0 / setup.r_max) ** (1.0 / kappa))
+    if f"{acc}.p0" in setup.design:
+        col.opti.subject_to(col.param(f"{acc}.p0") <= 0.9 * setup.p_min)  # precharge below the working band
+    terms = _loss_terms(model.dae, setup.loss_owners)
+    loss = sum(col.energy(t) for t in terms) if terms else 0.0
+    objective = loss + weight * 1e3 * V0  # weight in J per litre
+    scale = 1e3  # objective in kJ for IPOPT
+    col.minimize(objective, scale)
+    return col, terms
+
+
+def _verify(col, res, setup: SizingSetup):
+    sol, dev = col.resimulate(res)
+    p = sol[setup.line_pressure]
+    return sol, {
+        "p_lp_min_bar": float(np.min(p) / 1e5), "p_lp_max_bar": float(np.max(p) / 1e5),
+        "within_bounds": bool(np.min(p) >= setup.p_min * (1 - 1e-3) and np.max(p) <= setup.p_max * (1 + 1e-3)),
+        "collocation_vs_idas_max_rel": float(max(dev.values())) if dev else 0.0,
+        "collocation_vs_idas_worst_state": max(dev, key=dev.get) if dev else None,
+        "collocation_vs_idas_line_rel": float(dev.get(setup.line_pressure, 0.0)),
+    }
+
+
+def _binding(res, col, setup: SizingSetup) -> str:
+    """Which constraint binds and where: the last iterate's design simulated by IDAS (the physics, not the
+    unconverged collocation), its line pressure against the band, and the design variables at their limits."""
+    try:
+        sol, _ = col.resimulate(res)
+        p, t = sol[setup.line_pressure], sol.t
+    except Exception:  # noqa: BLE001 - then the collocation iterate is all there is to show
+        p, t = res[setup.line_pressure], res.t
+    lines = []
+    lo, hi = int(np.argmin(p)), int(np.argmax(p))
+    if p[lo] < setup.p_min * (1 - 1e-3):
+        lines.append(f"low-pressure line below p_min = {setup.p_min / 1e5:.1f} bar: {p[lo] / 1e5:.2f} bar at "
+                     f"t = {t[lo]:.2f} s")
+    if p[hi] > setup.p_max * (1 + 1e-3):
+        lines.append(f"low-pressure line above p_max = {setup.p_max / 1e5:.1f} bar: {p[hi] / 1e5:.2f} bar at "
+                     f"t = {t[hi]:.2f} s")
+    at_bounds = [f"{n} at its {'upper' if abs(v - setup.design[n][1]) < 1e-6 * abs(setup.design[n][1]) else 'lower'}"
+                 f" bound" for n, v in res.params.items()
+                 if min(abs(v - setup.design[n][0]), abs(v - setup.design[n][1])) <= 1e-6 * max(abs(v), 1e-12)]
+    if at_bounds:
+        lines.append("design variables at their limits: " + ", ".join(at_bounds))
+    return "; ".join(lines) or "no bound violated at the last iterate"
+
+
+def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
+    """Size the low-pressure source on one cycle; returns the report (also written to out/sizing.json)."""
+    from ..solve.collocation import mesh_check
+
+    setup = SizingSetup.from_model(model)
+    weights = list(weights) if weights is not None else setup.weights
+    cycle = model.resolve_cycle(cycle)
+    wall0 = _time.perf_counter()
+    base = model.simulate(cycle)  # the initial design: warm start and the mesh check's operating points
+    dt = setup.mesh_dt or (cycle.dt if cycle else 0.01)
+    check = mesh_check(model.dae, base, dt, degree=setup.degree, n_points=3)
+    front, found, warm = [], [], base
+    for w in weights:
+        col, terms = _build(model, cycle, setup, w, base, warm)
+        res = col.solve({"max_iter": setup.max_iter})
+        entry = {"weight_J_per_L": w, "ipopt_status": res.status, "success": res.success,
+                 "iterations": res.iterations, "params": res.params, "objective_kJ": res.objective,
+                 "loss_J": float(sum(res.energy[t] for t in terms)), "size": col.size}
+        if progress:
+            progress(f"  weight {w:g} J/L: {res.status} in {res.iterations} iterations, "
+                     + ", ".join(f"{k} = {v:.4g}" for k, v in res.params.items()))
+        if not res.success:
+            entry["binding"] = _binding(res, col, setup)
+            front.append(entry)
+            continue
+        sol, ver = _verify(col, res, setup)
+        entry.update(ver)
+        front.append(entry)
+        found.append((entry, res, sol, col))
+        warm = res
+    wall = _time.perf_counter() - wall0
+    # the design reported is the one for the middle weight of the front (the others are its trade-off)
+    target = weights[len(weights) // 2]
+    best = min(found, key=lambda f: abs(f[0]["weight_J_per_L"] - target)) if found else None
+    if best is None:
+        reasons = "; ".join(e.get("binding", "") for e in front)
+        report = {"ipopt_status": [e["ipopt_status"] for e in front], "binding": reasons, "wall_s": wall,
+                  "mesh_check": check["text"], "pareto": front}
+        if out:
+            from ..io.results import write_json
+
+            write_json(Path(out) / "sizing.json", {**report, "feasible": False})
+        raise SizingError(f"no design in the bounds meets the constraints on {getattr(cycle, 'name', 'the cycle')}:"
+                          f" {reasons}", report)
+    entry, res, sol, col = best
+    acc = setup.accumulator
+    report = {
+        "model": model.source, "cycle": getattr(cycle, "source", ""), "feasible": True,
+        "accumulator_volume_l": res.param(f"{acc}.V0") * 1e3,
+        "precharge_bar": res.param(f"{acc}.p0") / 1e5,
+        "charge_pump_cm3": next((v * 2 * np.pi * 1e6 for k, v in res.params.items() if k.endswith(".V")
+                                 and k != f"{acc}.V0"), None),
+        "design": {k: v for k, v in res.params.items()},
+        "objective": res.objective, "objective_unit": "kJ (losses + weight x volume)",
+        "weight_J_per_L": entry["weight_J_per_L"], "loss_J": entry["loss_J"],
+        "p_lp_min_bar": entry["p_lp_min_bar"], "p_lp_max_bar": entry["p_lp_max_bar"],
+        "bounds_bar": [setup.p_min / 1e5, setup.p_max / 1e5], "within_bounds": entry["within_bounds"],
+        "collocation_vs_idas_max_rel": entry["collocation_vs_idas_max_rel"],
+        "collocation_vs_idas_worst_state": entry["collocation_vs_idas_worst_state"],
+        "collocation_vs_idas_line_rel": entry["collocation_vs_idas_line_rel"],
+        "ipopt_status": res.status, "iterations": res.iterations, "problem_size": col.size,
+        "wall_s": wall, "mesh_check": check["text"], "mesh_ok": check["ok"],
+        "initial_design": {k: model.dae.p_values()[model.dae.p_names.index(k)] for k in setup.design},
+        "initial_losses_J": float(sum(_energy(base, t) for t in _loss_terms(model.dae, setup.loss_owners))),
+        "pareto": front,
+    }
+    if out:
+        write_outputs(report, base, sol, res, setup, out)
+    return report
+
+
+def _energy(sol, term):
+    for pt, e in sol.energy_terms():
+        if pt.name == term:
+            return float(e[-1])
+    return 0.0
+
+
+def write_outputs(report, base, sol, res, setup, out):
+    from ..io.results import write_json
+    from ..plots.sizing import plot_lp_pressure, plot_pareto
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "sizing.json", report)
+    plot_pareto(report["pareto"], out / "pareto.png")
+    plot_lp_pressure(res, sol, base, setup, out / "lp_pressure.png")
+
+
+def format_report(r: dict) -> str:
+    lines = [f"sizing of the low-pressure source ({r['ipopt_status']}, {r['iterations']} IPOPT iterations, "
+             f"{r['wall_s']:.1f} s, {r['problem_size']['n_var']} variables)",
+             f"  accumulator nominal volume   {r['accumulator_volume_l']:8.2f} L",
+             f"  precharge                    {r['precharge_bar']:8.2f} bar"]
+    if r.get("charge_pump_cm3") is not None:
+        lines.append(f"  charge pump displacement     {r['charge_pump_cm3']:8.2f} cm3/rev")
+    lines += [f"  losses counted               {r['loss_J'] / 1e3:8.3f} kJ (initial design "
+              f"{r['initial_losses_J'] / 1e3:.3f} kJ)",
+              f"  low-pressure line (IDAS)     {r['p_lp_min_bar']:.2f} .. {r['p_lp_max_bar']:.2f} bar within "
+              f"{r['bounds_bar'][0]:.1f} .. {r['bounds_bar'][1]:.1f} bar: {'yes' if r['within_bounds'] else 'NO'}",
+              f"  collocation vs IDAS          line pressure {100 * r['collocation_vs_idas_line_rel']:.2f} % of its "
+              f"range; largest {100 * r['collocation_vs_idas_max_rel']:.2f} % ({r['collocation_vs_idas_worst_state']})",
+              "  Pareto front (weight J/L: losses kJ, accumulator L):"]
+    for e in r["pareto"]:
+        V = next((v for k, v in e["params"].items() if k.endswith(".V0")), float("nan"))
+        lines.append(f"    {e['weight_J_per_L']:8.1f}: {e['loss_J'] / 1e3:8.3f} kJ, {V * 1e3:7.2f} L  "
+                     f"[{e['ipopt_status']}]")
+    lines.append(r["mesh_check"])
+    return "\n".join(lines)
+
+
+def size_cycles(model, cycles, out=None, weights=None, progress=print) -> dict:
+    """Size on each cycle; with several, the design is checked by IDAS on every cycle and the largest sized
+    accumulator (with its precharge and charge pump) that keeps every cycle within the bounds is reported."""
+    cycles = list(cycles)
+    if len(cycles) == 1:
+        return size(model, cycles[0], out, weights, progress)
+    reports = []
+    for i, cyc in enumerate(cycles):
+        sub = Path(out) / f"cycle_{i + 1}" if out else None
+        reports.append(size(model, cyc, sub, weights, progress))
+    setup = SizingSetup.from_model(model)
+    checked = []
+    for r in sorted(reports, key=lambda r: -r["accumulator_volume_l"]):
+        for name, value in r["design"].items():
+            model.set(name, value)
+        ok, lows, highs = True, [], []
+        for cyc in cycles:
+            sol = model.simulate(cyc)
+            p = sol[setup.line_pressure]
+            lows.append(float(p.min() / 1e5))
+            highs.append(float(p.max() / 1e5))
+            ok &= bool(p.min() >= setup.p_min * (1 - 1e-3) and p.max() <= setup.p_max * (1 + 1e-3))
+        checked.append({"design": r["design"], "all_cycles_within_bounds": ok, "p_lp_min_bar": min(lows),
+                        "p_lp_max_bar": max(highs)})
+        if ok:
+            combined = {**r, "cycles": [c for c in cycles], "per_cycle": reports, "checked_on_all": checked,
+                        "p_lp_min_bar": min(lows), "p_lp_max_bar": max(highs)}
+            if out:
+                from ..io.results import write_json
+
+                write_json(Path(out) / "sizing.json", combined)
+            return combined
+    raise SizingError("no cycle's optimum keeps the other cycles within the pressure band; size with wider "
+                      "design bounds or a larger weight range", {"checked_on_all": checked})

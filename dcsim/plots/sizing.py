@@ -1,0 +1,41 @@
+"""Plots of the low-pressure source sizing: the Pareto front and the line pressure, collocation against IDAS."""
+from __future__ import annotations
+
+from . import finish, use_headless_backend
+
+use_headless_backend()
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def plot_pareto(front, path=None):
+    ok = [e for e in front if e.get("success")]
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    V = [next(v for k, v in e["params"].items() if k.endswith(".V0")) * 1e3 for e in ok]
+    E = [e["loss_J"] / 1e3 for e in ok]
+    ax.plot(V, E, "o-")
+    for e, v, l in zip(ok, V, E):
+        ax.annotate(f"w = {e['weight_J_per_L']:g} J/L", (v, l), textcoords="offset points", xytext=(5, 5), fontsize=8)
+    ax.set_xlabel("accumulator nominal volume [L]")
+    ax.set_ylabel("charge pump + low-pressure relief losses [kJ]")
+    ax.set_title("Pareto front of the low-pressure source")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return finish(fig, path)
+
+
+def plot_lp_pressure(res, sol, base, setup, path=None):
+    name = setup.line_pressure
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(base.t, base[name] / 1e5, color="0.6", lw=1, label="initial design (IDAS)")
+    ax.plot(res.t, res[name] / 1e5, lw=2, label="optimum, collocation")
+    ax.plot(sol.t, sol[name] / 1e5, "--", lw=1.5, label="optimum, IDAS re-simulation")
+    for p, label in ((setup.p_min, "p_min"), (setup.p_max, "p_max")):
+        ax.axhline(p / 1e5, color="r", ls=":", lw=1)
+        ax.text(base.t[0], p / 1e5, f" {label}", color="r", va="bottom", fontsize=8)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel(f"{name} [bar]")
+    ax.set_title("Low-pressure line: collocation against IDAS")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return finish(fig, path)
