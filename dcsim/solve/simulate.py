@@ -214,31 +214,45 @@ class Simulator:
         Q = [np.zeros(n_quad)]
         U = [u_pl[:, 0]]
         steps = 0
+        retried = []  # chunks IDAS failed on and that went through one output step at a time
         k = 0
-        F = None
+        def advance(n):
+            nonlocal k, steps
+            F = self.integrator(dt, n, opts)
+            p_chunk = p.copy()
+            p_chunk[-1] = grid[k]
+            res = F(x0=X[-1], z0=Z[-1], p=p_chunk, u=u_pl[:, k:k + n])
+            xf, zf, qf = (np.array(res[key]) for key in ("xf", "zf", "qf"))
+            if not (np.all(np.isfinite(xf)) and np.all(np.isfinite(zf))):
+                raise RuntimeError("non-finite values in the solution")
+            X.extend(xf.T)
+            Z.extend(zf.T)
+            Q.extend(qf.T + Q[-1])
+            U.extend(u_pl[:, k:k + n].T)
+            steps += int(F.stats().get("nsteps", 0))
+            k += n
+
         try:
             while k < n_total:
                 n = min(opts.chunk, n_total - k)
-                F = self.integrator(dt, n, opts)
-                p_chunk = p.copy()
-                p_chunk[-1] = grid[k]
-                res = F(x0=X[-1], z0=Z[-1], p=p_chunk, u=u_pl[:, k:k + n])
-                xf, zf, qf = (np.array(res[key]) for key in ("xf", "zf", "qf"))
-                if not (np.all(np.isfinite(xf)) and np.all(np.isfinite(zf))):
-                    raise RuntimeError("non-finite values in the solution")
-                X += list(xf.T)
-                Z += list(zf.T)
-                Q += list(qf.T + Q[-1])
-                U += list(u_pl[:, k:k + n].T)
-                steps += int(F.stats().get("nsteps", 0))
-                k += n
+                try:
+                    advance(n)
+                except RuntimeError:
+                    if n == 1:
+                        raise
+                    retried.append(float(grid[k]))
+                    # find the failing output step: go on one step at a time, keeping every step that succeeds
+                    for _ in range(n):
+                        advance(1)
                 if progress:
                     progress(grid[k], t_end)
         except RuntimeError as exc:
             partial = self._solution(grid[: k + 1], X, Z, Q, U, p, opts, steps, _time.perf_counter() - wall0)
             raise SimulationError(self._explain_failure(exc, grid[k], X[-1], Z[-1], u_pl[:, k], p),
                                   partial) from None
-        return self._solution(grid, X, Z, Q, U, p, opts, steps, _time.perf_counter() - wall0)
+        sol = self._solution(grid, X, Z, Q, U, p, opts, steps, _time.perf_counter() - wall0)
+        sol.solver["retried_chunks_from_s"] = retried
+        return sol
 
     def _input_segments(self, grid, inputs) -> np.ndarray:
         """(2 n_u, N): per interval the offset and slope of the piecewise-linear input through the grid values."""
