@@ -1,0 +1,167 @@
+"""The library of candidate effects that `dcsim diagnose` can add to a model: data, not code.
+
+Each effect names the component type it applies to, the options it switches on there, parameters it fixes, and
+the 1-2 physical parameters it fits (bounds, start guess, scaling, the value at which the effect vanishes). An
+effect is applied to every component of its type in the model, with one shared value per parameter (both lines
+get the same zeta, both check valves the same cracking pressure): the diagnosis asks "is this effect present",
+not "in which of two identical parts".
+
+Applying an effect only calls `Model.set` (options -> rebuild, parameters -> values), so every effect is one of
+the model extensions the components already offer:
+
+| identifier               | component            | options switched on                 | fitted (main first)       |
+|--------------------------|----------------------|-------------------------------------|---------------------------|
+| coulomb_friction         | DifferentialCylinder | friction: stribeck (F_H = 0)        | F_C                       |
+| stribeck_friction        | DifferentialCylinder | friction: stribeck                  | F_H, F_C                  |
+| cylinder_leakage         | DifferentialCylinder | leakage: laminar                    | G_leak                    |
+| entrained_air            | DifferentialCylinder | bulk_modulus: entrained_air         | x_air                     |
+| line_losses              | Line                 | -                                   | zeta                      |
+| check_valve_cracking     | PilotCheckValve      | -                                   | p_open                    |
+| pump_leakage             | ServoPump            | losses: coefficients                | G_S                       |
+| pump_torque_loss         | ServoPump            | losses: coefficients                | C_f, M_0                  |
+| swash_lag                | ServoPump            | displacement: first_order           | f_bw                      |
+| accumulator_polytropic   | Accumulator          | -                                   | kappa                     |
+
+Parameters that an effect fixes rather than fits (the viscous friction f_v and the Stribeck decay c_H of the
+friction effects, the polytropic exponent of the air bubbles) are not identifiable against the fitted ones on a
+working-cycle record; they are set to the values of the bench fits shipped in data/ and named in the report.
+
+`typical` is a plausible magnitude of the effect on the 80/56 mm, 28 cm3/rev test rig; the hidden-effect data
+generator (scripts/make_hidden_effect_data.py) scales it by its --magnitude. `off` is the value at which the
+effect vanishes (the screening linearises each effect about it).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+L_MIN_BAR = 1e-3 / 60 / 1e5  # 1 L/min/bar in m3/s/Pa
+
+
+@dataclass(frozen=True)
+class FitParam:
+    name: str  # the component parameter ('F_C')
+    unit: str  # SI unit of the parameter
+    bounds: tuple  # (lower, upper) in SI
+    start: float  # start guess in SI
+    typical: float  # magnitude of a clearly visible effect on the test rig (synthetic data), SI
+    off: float  # value at which the effect vanishes (for the linearised screening), SI
+    scale: str = "log"  # 'log' (fit ln value) or 'lin'
+    display: str = ""  # unit for reports and the augmented YAML
+    doc: str = ""
+
+    @property
+    def display_unit(self) -> str:
+        return self.display or self.unit
+
+
+@dataclass(frozen=True)
+class Effect:
+    id: str
+    title: str
+    components: tuple  # component class names the effect applies to
+    params: tuple  # FitParam, main parameter first
+    options: dict = field(default_factory=dict)  # option -> value, switched on
+    fixed: dict = field(default_factory=dict)  # parameter -> (SI value, unit) set when switched on
+    group: str = ""  # effects of one group exclude each other (they set the same option differently)
+    nested_in: tuple = ()  # effects that contain this one as a special case (parsimony in the ranking)
+    multimodal: bool = False  # shifts a resonance or switches a valve: scan the main parameter before the local fit
+    signature: str = ""  # where the effect shows, for the report
+    reveal: str = ""  # the excitation that reveals it, for 'ambiguous' suggestions
+
+    @property
+    def main(self) -> FitParam:
+        return self.params[0]
+
+
+def _p(name, unit, lo, hi, start, typical, off, scale="log", display="", doc=""):
+    return FitParam(name, unit, (lo, hi), start, typical, off, scale, display, doc)
+
+
+CYL, LINE, CV, PUMP, ACC = "DifferentialCylinder", "Line", "PilotCheckValve", "ServoPump", "Accumulator"
+F_V_FIXED = 1000.0  # N s/m, viscous seal friction (order of data/friction_cylinder_100kN.yaml's f_v)
+C_H_FIXED = 40.0  # s/m, Stribeck decay (data/friction_cylinder_100kN.yaml: 39.3 s/m)
+
+EFFECTS: dict[str, Effect] = {e.id: e for e in [
+    Effect("coulomb_friction", "Coulomb (and viscous) seal friction of the cylinder, Eq. 4 without the Stribeck peak",
+           (CYL,), (_p("F_C", "N", 1.0, 2e4, 300.0, 600.0, 0.0, "lin", "N", "Coulomb friction force"),),
+           options={"friction": "stribeck"}, fixed={"F_H": (0.0, "N"), "f_v": (F_V_FIXED, "N*s/m")},
+           group="friction", nested_in=("stribeck_friction",),
+           signature="chamber pressures step by 2 F_C / A at every reversal; the position lags where the load "
+                     "changes sign",
+           reveal="slow constant-velocity strokes (2-20 mm/s) with reversals, at several load levels"),
+    Effect("stribeck_friction", "Stribeck seal friction of the cylinder (Eq. 4-5): a static peak decaying with speed",
+           (CYL,), (_p("F_H", "N", 1.0, 2e4, 300.0, 800.0, 0.0, "lin", "N", "static friction above Coulomb"),
+                    _p("F_C", "N", 1.0, 2e4, 300.0, 300.0, 0.0, "lin", "N", "Coulomb friction force")),
+           options={"friction": "stribeck"}, fixed={"f_v": (F_V_FIXED, "N*s/m"), "c_H": (C_H_FIXED, "s/m")},
+           group="friction",
+           signature="pressure peaks at breakaway and at low velocity, smaller at high velocity",
+           reveal="strokes at several constant velocities between 2 and 100 mm/s (the friction-velocity curve)"),
+    Effect("cylinder_leakage", "Internal leakage across the piston (worn seal), laminar Q_L = G_leak (p_A - p_B)",
+           (CYL,), (_p("G_leak", "m3/s/Pa", 1e-15, 1e-10, 5e-13, 1.0 / 100 * L_MIN_BAR, 0.0, "log", "L/min/bar",
+                       "internal leakage conductance"),),
+           options={"leakage": "laminar"},
+           signature="the pump must deliver more than A v under load: higher displacement, position lag, a "
+                     "creeping rod at rest under load; the oil stays in the closed circuit",
+           reveal="hold the rod under a large load and record the displacement the pump needs (no oil lost to the "
+                  "low-pressure line)"),
+    Effect("entrained_air", "Entrained air in the cylinder chambers: pressure-dependent effective bulk modulus",
+           (CYL,), (_p("x_air", "1", 1e-4, 0.2, 5e-3, 0.03, 0.0, "log", "1",
+                       "undissolved air volume fraction at atmospheric pressure"),),
+           options={"bulk_modulus": "entrained_air"}, group="bulk_modulus", multimodal=True,
+           signature="softer oil spring where a chamber is near the low pressure: lower, less damped resonance "
+                     "after load steps and reversals",
+           reveal="fast load steps (load.F_ext) with one chamber at the low pressure, repeated at a higher "
+                  "charge pressure"),
+    Effect("line_losses", "Pressure losses of the lines between pump and cylinder (Eq. 9): fittings, bends (zeta)",
+           (LINE,), (_p("zeta", "1", 0.05, 2000.0, 5.0, 60.0, 0.0, "log", "1",
+                        "sum of the minor-loss coefficients of each line"),),
+           signature="pump port pressure above the chamber pressure by a drop growing with the flow squared",
+           reveal="fast strokes (high flow) with pressure sensors at both ends of each line"),
+    Effect("check_valve_cracking", "Cracking pressure of the pilot operated check valves (normal direction)",
+           (CV,), (_p("p_open", "Pa", 0.01e5, 30e5, 1e5, 5e5, 0.2e5, "log", "bar", "opening pressure"),),
+           multimodal=True,
+           signature="a chamber drops below the low-pressure line by p_open when it draws oil with its valve not "
+                     "piloted open (near zero load, at load reversal)",
+           reveal="move slowly while the load passes through zero (load.F_ext ramp), so that a chamber sucks "
+                  "through an unpiloted valve"),
+    Effect("pump_leakage", "Volumetric losses of the servo pump: laminar slip to the case, Q_S = G_S |dp|",
+           (PUMP,), (_p("G_S", "m3/s/Pa", 1e-15, 1e-10, 5e-13, 0.5 / 100 * L_MIN_BAR, 0.0, "log", "L/min/bar",
+                        "slip conductance"),),
+           options={"losses": "coefficients"},
+           signature="higher displacement under load and oil lost from the closed circuit: the accumulator "
+                     "(low-pressure line) empties under load",
+           reveal="hold under a large load and watch the low-pressure line (accumulator pressure) drop"),
+    Effect("pump_torque_loss", "Torque losses of the servo pump: M_S = C_f V_max |dp| + M_0",
+           (PUMP,), (_p("C_f", "1", 1e-4, 0.5, 0.01, 0.04, 0.0, "log", "1", "torque loss coefficient"),
+                     _p("M_0", "N*m", 0.0, 20.0, 0.5, 0.5, 0.0, "lin", "N*m", "constant drag torque")),
+           options={"losses": "coefficients"},
+           signature="shaft torque only (no hydraulic signal changes): above the ideal torque in pumping, below "
+                     "it in motoring",
+           reveal="shaft torque at standstill under load and while motoring"),
+    Effect("swash_lag", "Displacement control dynamics of the servo pump: first order with bandwidth f_bw",
+           (PUMP,), (_p("f_bw", "1/s", 0.5, 500.0, 20.0, 8.0, math.inf, "log", "Hz",
+                        "displacement control bandwidth"),),
+           options={"displacement": "first_order"}, group="displacement", multimodal=True,
+           signature="measured displacement lags the command; position overshoot and oscillation after fast "
+                     "command and load changes",
+           reveal="fast displacement command steps (position steps) with the swash angle measured"),
+    Effect("accumulator_polytropic", "Polytropic gas law of the accumulator (kappa > 1: the gas heats when charged)",
+           (ACC,), (_p("kappa", "1", 1.0, 1.4, 1.2, 1.3, 1.0, "lin", "1", "polytropic exponent"),),
+           signature="the low-pressure line swings more with the oil exchanged (accumulator charging and "
+                     "discharging)",
+           reveal="long strokes that exchange much differential volume with the accumulator"),
+]}
+
+
+def value_from_magnitude(p: FitParam, magnitude: float) -> float:
+    """The hidden value of parameter p at a relative magnitude (1 = typical), for synthetic records."""
+    if math.isinf(p.off):  # a bandwidth: the lag (1 / f) scales with the magnitude
+        value = p.typical / magnitude
+    else:
+        value = p.off + magnitude * (p.typical - p.off)
+    lo, hi = p.bounds
+    return float(min(max(value, lo), hi))
+
+
+__all__ = ["EFFECTS", "Effect", "FitParam", "value_from_magnitude", "L_MIN_BAR"]

@@ -1,0 +1,384 @@
+"""Measured records for `dcsim diagnose`: a time-series CSV plus a sidecar YAML (or a header block) that says which
+columns are inputs to replay and which are measurements to compare, with each sensor's noise level.
+
+CSV (the layout of dcsim.io.csvdata)::
+
+    # free text; 'key: value' lines may carry the declarations (see below)
+    time [s],ctrl.x_ref [mm],ctrl.v_ref [mm/s],load.F_ext [kN],load.x [mm],cyl.pA [bar],...
+    0,100,0,30,100.004,89.61,...
+
+Columns are named like the model's variables ('dotted.name [unit]'); any unit of the right dimension is accepted and
+converted to SI. The first column is the time (`time` or `t`, any time unit).
+
+Sidecar `<record>.yaml` next to `<record>.csv` (it wins over a header block)::
+
+    model: ../../models/diagnosis_rig.yaml      # optional, informational
+    inputs: [ctrl.x_ref, ctrl.v_ref, load.F_ext] # replayed as the model's inputs (a cycle of Samples)
+    measurements:                                # compared with the simulation
+      load.x: {noise: 0.02 mm}                   # noise: the sensor's standard deviation, any unit
+      cyl.pA: {noise: 0.2 bar}
+      pump.eps: {}                               # noise unknown: estimated from the record (with a warning)
+    ignore: [operator_note]                      # columns deliberately not used (no warning)
+
+Header block alternative (in the CSV's leading comment lines)::
+
+    # inputs: ctrl.x_ref, ctrl.v_ref, load.F_ext
+    # measurements: load.x, cyl.pA, cyl.pB
+    # noise.load.x: 0.02 mm
+    # noise.cyl.pA: 0.2 bar
+
+Without either, columns that are model inputs are replayed and columns that are model variables are compared
+(with estimated noise), and a warning says so.
+
+Checks. Errors (DataError, naming the file, the column and the line): a missing file, no time column, time not
+strictly increasing, a NaN / empty / non-numeric cell in the time or an input column, a declared column missing from
+the file, a name the model does not have, a unit of the wrong dimension. NaN in a measurement column is an error too
+unless `allow_missing=True`, which masks those samples and says how many. Warnings (returned in `warnings` and
+issued with the warnings module, never silent): columns that are neither declared nor used, model inputs no column
+gives (held at zero), gaps in the time grid, noise levels that had to be estimated.
+"""
+from __future__ import annotations
+
+import warnings as _warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from ..core.component import nearest
+from .csvdata import DataError, convert, metadata
+from .units import UnitError, display_unit, parse_header, same_dimension, to_si
+
+
+class MeasuredDataWarning(UserWarning):
+    """Something in a measured record that dcsim used with a caveat (it is also listed in `warnings`)."""
+
+
+@dataclass
+class MeasuredData:
+    path: Path
+    t: np.ndarray  # SI seconds, strictly increasing
+    inputs: dict  # name -> SI array
+    measurements: dict  # name -> SI array (NaN where missing and allow_missing)
+    units: dict  # name -> SI unit
+    file_units: dict  # name -> unit as written in the file
+    noise: dict  # measurement name -> SI standard deviation
+    noise_source: dict  # measurement name -> 'given' | 'estimated'
+    comments: str = ""
+    spec: dict = field(default_factory=dict)  # the sidecar / header declarations as read
+    warnings: list = field(default_factory=list)
+    sidecar: Path | None = None
+
+    @property
+    def names(self) -> list[str]:
+        return list(self.measurements)
+
+    @property
+    def dt(self) -> float:
+        return float(np.median(np.diff(self.t)))
+
+    def uniform(self, rtol: float = 1e-6) -> bool:
+        d = np.diff(self.t)
+        return bool(np.all(np.abs(d - self.dt) <= rtol * max(self.dt, 1e-12) + 1e-9))
+
+    def mask(self, name) -> np.ndarray:
+        return np.isfinite(self.measurements[name])
+
+
+def sidecar_path(csv_path) -> Path:
+    """`record.yaml` for `record.csv` (never `record.truth.yaml`: the truth of synthetic data is not read)."""
+    p = Path(csv_path)
+    return p.with_suffix(".yaml")
+
+
+def estimate_noise(t, y) -> float:
+    """Standard deviation of white sensor noise from the record itself: robust (MAD) scale of the second
+    differences, which removes a smooth signal and leaves sqrt(6) sigma of white noise."""
+    y = np.asarray(y, float)
+    y = y[np.isfinite(y)]
+    if len(y) < 5:
+        return float("nan")
+    d2 = y[2:] - 2 * y[1:-1] + y[:-2]
+    mad = np.median(np.abs(d2 - np.median(d2)))
+    return float(1.4826 * mad / np.sqrt(6.0))
+
+
+def _list(value, where):
+    if value is None:
+        return []
+    if isinstance(value, str):
+        return [v.strip() for v in value.split(",") if v.strip()]
+    if isinstance(value, (list, tuple)):
+        return [str(v) for v in value]
+    raise DataError(f"{where}: expected a list of column names, got {type(value).__name__}")
+
+
+def _read_spec(csv_path: Path, comments: str, sidecar) -> tuple[dict, Path | None]:
+    """{'inputs': [...], 'measurements': {name: noise string or None}, 'ignore': [...], 'model': ...}."""
+    path = Path(sidecar) if sidecar else sidecar_path(csv_path)
+    if path.exists() and path.resolve() != csv_path.resolve():
+        try:
+            raw = yaml.safe_load(path.read_text()) or {}
+        except yaml.YAMLError as exc:
+            raise DataError(f"{path}: not valid YAML: {exc}") from None
+        if not isinstance(raw, dict):
+            raise DataError(f"{path}: expected a mapping with inputs, measurements (and ignore, model)")
+        unknown = set(raw) - {"inputs", "measurements", "ignore", "model", "description", "notes"}
+        if unknown:
+            key = sorted(unknown)[0]
+            raise DataError(f"{path}: unknown key '{key}'"
+                            f"{nearest(key, ['inputs', 'measurements', 'ignore', 'model'])}; valid: inputs, "
+                            f"measurements, ignore, model, description, notes")
+        meas = raw.get("measurements") or {}
+        if isinstance(meas, (list, str)):
+            meas = {name: None for name in _list(meas, f"{path}: measurements")}
+        if not isinstance(meas, dict):
+            raise DataError(f"{path}: measurements: expected a mapping name -> {{noise: ...}} or a list")
+        out = {}
+        for name, entry in meas.items():
+            if entry is None or entry == {}:
+                out[name] = None
+            elif isinstance(entry, dict):
+                extra = set(entry) - {"noise", "unit", "doc"}
+                if extra:
+                    raise DataError(f"{path}: measurements.{name}: unknown key '{sorted(extra)[0]}'; valid: noise")
+                out[name] = entry.get("noise")
+            else:
+                out[name] = entry  # a bare noise value
+        spec = {"inputs": _list(raw.get("inputs"), f"{path}: inputs"), "measurements": out,
+                "ignore": _list(raw.get("ignore"), f"{path}: ignore"), "model": raw.get("model"),
+                "source": str(path)}
+        return spec, path
+    meta = metadata(comments)
+    if "inputs" in meta or "measurements" in meta:
+        meas = {name: meta.get(f"noise.{name}") for name in _list(meta.get("measurements"), f"{csv_path}: header")}
+        return {"inputs": _list(meta.get("inputs"), f"{csv_path}: header"), "measurements": meas,
+                "ignore": _list(meta.get("ignore"), f"{csv_path}: header"), "model": meta.get("model"),
+                "source": f"{csv_path} (header block)"}, None
+    return {}, None
+
+
+def read_measured(path, model_units: dict | None = None, model_inputs=None, sidecar=None,
+                  allow_missing: bool = False, warn: bool = True) -> MeasuredData:
+    """Read a measured record. model_units: {variable name: SI unit} of the model (its inputs included);
+    model_inputs: the model's input names. Without them only the file's own consistency is checked."""
+    path = Path(path)
+    notes: list[str] = []
+
+    def warning(msg):
+        notes.append(msg)
+        if warn:
+            _warnings.warn(msg, MeasuredDataWarning, stacklevel=3)
+
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise DataError(f"{path}: cannot read the file ({exc.strerror})") from exc
+    comments, n = [], 0
+    while n < len(lines) and (lines[n].lstrip().startswith("#") or not lines[n].strip()):
+        if lines[n].lstrip().startswith("#"):
+            comments.append(lines[n].lstrip()[1:].removeprefix(" "))
+        n += 1
+    if n == len(lines):
+        raise DataError(f"{path}: no header row after the comment block (expected 'time [s],name [unit],...')")
+    header = [parse_header(c) for c in lines[n].split(",")]
+    names = [h[0] for h in header]
+    dup = sorted({c for c in names if names.count(c) > 1})
+    if dup:
+        raise DataError(f"{path}: column '{dup[0]}' appears more than once in the header")
+    body = [(i + 1, line.split(",")) for i, line in enumerate(lines[n + 1:], start=n + 1) if line.strip()]
+    if len(body) < 3:
+        raise DataError(f"{path}: {len(body)} data rows; a record needs at least 3")
+    for lineno, cells in body:
+        if len(cells) != len(names):
+            raise DataError(f"{path}: line {lineno} has {len(cells)} cells, the header has {len(names)} columns")
+    comment_text = "\n".join(comments)
+    spec, side = _read_spec(path, comment_text, sidecar)
+
+    def column(name, si_unit, kind="input", nan_ok=False):
+        col = names.index(name)
+        unit = header[col][1]
+        label = f"column '{name} [{unit}]'"
+        if not same_dimension(unit, si_unit):
+            raise DataError(f"{path}: {label} has a unit that is unknown or not convertible to {si_unit} "
+                            f"(the model's unit of {name})")
+        values = np.empty(len(body))
+        for row, (lineno, cells) in enumerate(body):
+            cell = cells[col].strip()
+            try:
+                values[row] = float(cell) if cell else np.nan
+            except ValueError:
+                raise DataError(f"{path}: {label}, line {lineno}: '{cell}' is not a number") from None
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size and not nan_ok:
+            raise DataError(f"{path}: {label} has {bad.size} missing, NaN or infinite values (first at line "
+                            f"{body[bad[0]][0]})" + ("; pass allow_missing (--allow-missing) to leave those "
+                                                       "samples out of the comparison" if kind == "measurement"
+                                                       else ("" if kind == "time" else
+                                                             ": an input must be complete to be replayed")))
+        if bad.size:
+            warning(f"{path}: {label}: {bad.size} missing or NaN samples (first at line {body[bad[0]][0]}) are left "
+                    f"out of the comparison")
+        try:
+            return convert(values, unit, si_unit), unit
+        except UnitError as exc:
+            raise DataError(f"{path}: {label}: {exc}") from exc
+
+    # ---- time
+    tname = next((c for c in ("time", "t") if c in names), None)
+    if tname is None:
+        raise DataError(f"{path}: no time column (expected a column 'time [s]'); columns: {', '.join(names)}")
+    t, _ = column(tname, "s", kind="time")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.flatnonzero(dt <= 0)[0])
+        raise DataError(f"{path}: column '{tname}': time must increase strictly, but line {body[i + 1][0]} has "
+                        f"t = {t[i + 1]:.6g} s after t = {t[i]:.6g} s on line {body[i][0]}")
+    med = float(np.median(dt))
+    gaps = np.flatnonzero(dt > 1.5 * med)
+    if gaps.size:
+        where = ", ".join(f"{t[i]:.4g}-{t[i + 1]:.4g} s" for i in gaps[:5])
+        warning(f"{path}: column '{tname}': {gaps.size} gap(s) in the time grid (median step {med:.4g} s): {where}"
+                f"{' ...' if gaps.size > 5 else ''}; inputs are interpolated linearly across a gap and no residuals "
+                f"are computed inside it")
+
+    # ---- classification
+    others = [c for c in names if c != tname]
+    model_inputs = list(model_inputs or [])
+    if spec:
+        inputs = spec["inputs"]
+        meas_spec = spec["measurements"]
+        ignore = set(spec["ignore"])
+        src = spec["source"]
+        for c in inputs + list(meas_spec):
+            if c not in names:
+                raise DataError(f"{path}: declared column '{c}' ({src}) is not in the file{nearest(c, others)}; "
+                                f"columns: {', '.join(others)}")
+        both = set(inputs) & set(meas_spec)
+        if both:
+            raise DataError(f"{path}: column '{sorted(both)[0]}' is declared both as input and as measurement ({src})")
+        for c in others:
+            if c not in inputs and c not in meas_spec and c not in ignore:
+                warning(f"{path}: column '{c}' is neither an input nor a measurement in {src}: not used "
+                        f"(list it under 'ignore' to silence this)")
+    else:
+        if model_units is None:
+            raise DataError(f"{path}: no sidecar {sidecar_path(path).name} and no '# inputs:' / '# measurements:' "
+                            f"header lines: say which columns are inputs and which are measurements")
+        inputs = [c for c in others if c in model_inputs]
+        meas_spec = {c: None for c in others if c in model_units and c not in model_inputs}
+        for c in others:
+            if c not in inputs and c not in meas_spec:
+                warning(f"{path}: column '{c}' is not a variable of the model{nearest(c, model_units)}: not used")
+        warning(f"{path}: no sidecar {sidecar_path(path).name} and no header declarations: replaying "
+                f"{', '.join(inputs) or 'no inputs'}, comparing {', '.join(meas_spec) or 'nothing'}")
+    if model_units is not None:
+        for c in inputs:
+            if c not in model_inputs:
+                raise DataError(f"{path}: column '{c}' is declared as an input but the model has no input '{c}'"
+                                f"{nearest(c, model_inputs)}; model inputs: {', '.join(model_inputs)}")
+        for c in meas_spec:
+            if c not in model_units:
+                raise DataError(f"{path}: column '{c}' is declared as a measurement but the model has no variable "
+                                f"'{c}'{nearest(c, model_units)}")
+        for c in model_inputs:
+            if c not in inputs:
+                warning(f"{path}: the model input '{c}' is not among the replayed columns: it is held at 0")
+    if not meas_spec:
+        raise DataError(f"{path}: no measurement columns to compare")
+
+    units, file_units, inp, meas = {}, {}, {}, {}
+    for c in inputs:
+        si = model_units[c] if model_units else _si_of(header[names.index(c)][1])
+        inp[c], file_units[c] = column(c, si)
+        units[c] = si
+    for c in meas_spec:
+        si = model_units[c] if model_units else _si_of(header[names.index(c)][1])
+        meas[c], file_units[c] = column(c, si, kind="measurement", nan_ok=allow_missing)
+        units[c] = si
+
+    noise, source = {}, {}
+    estimated = []
+    for c, raw in meas_spec.items():
+        if raw is None:
+            noise[c] = estimate_noise(t, meas[c])
+            source[c] = "estimated"
+            estimated.append(c)
+        else:
+            try:
+                noise[c] = to_si(raw, units[c]) if not isinstance(raw, (int, float)) else float(raw)
+            except UnitError as exc:
+                raise DataError(f"{path}: noise of '{c}': {exc} (expected a value in {units[c]} or a compatible "
+                                f"unit)") from None
+            source[c] = "given"
+        if not np.isfinite(noise[c]) or noise[c] <= 0:
+            rng = float(np.nanmax(meas[c]) - np.nanmin(meas[c]))
+            noise[c] = rng / 100.0 if rng > 0 else 1.0
+            source[c] = "range/100"
+            warning(f"{path}: column '{c}': noise level could not be estimated (a flat or quantised signal); using "
+                    f"1 % of its range, {noise[c]:.3g} {units[c]}")
+    if estimated:
+        warning(f"{path}: noise of {', '.join(estimated)} not given: estimated from the record's second "
+                f"differences (give 'noise' in the sidecar for a calibrated comparison)")
+    return MeasuredData(path, t, inp, meas, units, file_units, noise, source, comment_text, spec, notes, side)
+
+
+def _si_of(unit: str) -> str:
+    """The SI unit for a file unit when no model is given (only the common ones of dcsim)."""
+    for si in ("Pa", "m", "m/s", "N", "N*m", "m3/s", "rad/s", "1", "s", "K", "W"):
+        if same_dimension(unit, si):
+            return si
+    return unit
+
+
+def write_measured(path, t, inputs: dict, measurements: dict, units: dict, noise: dict | None = None,
+                   comments: str = "", display_units: dict | None = None, model: str | None = None,
+                   sidecar: bool = True) -> tuple[Path, Path | None]:
+    """Write a record: CSV (time, inputs, measurements in display units) and its sidecar YAML.
+
+    inputs / measurements: {name: SI array}; units: {name: SI unit}; noise: {name: SI std}."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    display_units = display_units or {}
+    cols, header = [np.asarray(t, float)], ["time [s]"]
+    file_unit = {}
+    for name, values in list(inputs.items()) + list(measurements.items()):
+        si = units[name]
+        unit = display_units.get(name) or display_unit(si)
+        file_unit[name] = unit
+        cols.append(convert(values, si, unit))
+        header.append(f"{name} [{unit if unit not in ('1', '') else '-'}]")
+    rows = [",".join(_fmt(v) for v in row) for row in zip(*cols)]
+    text = "".join(f"# {line}".rstrip() + "\n" for line in comments.splitlines())
+    path.write_text(text + ",".join(header) + "\n" + "\n".join(rows) + "\n")
+    side = None
+    if sidecar:
+        side = sidecar_path(path)
+        meas = {}
+        for name in measurements:
+            if noise and name in noise and noise[name] is not None:
+                unit = file_unit[name]
+                value = float(convert(noise[name], units[name], unit)) if unit not in ("1", "-") else noise[name]
+                meas[name] = {"noise": f"{value:.4g} {unit}" if unit not in ("1", "-", "") else float(f"{value:.4g}")}
+            else:
+                meas[name] = {}
+        doc = {}
+        if model:
+            doc["model"] = model
+        doc["inputs"] = list(inputs)
+        doc["measurements"] = meas
+        head = (f"# Which columns of {path.name} are replayed as model inputs and which are measurements to compare,\n"
+                f"# with each sensor's noise (standard deviation). Read by dcsim diagnose.\n")
+        side.write_text(head + yaml.safe_dump(doc, sort_keys=False, default_flow_style=None, width=120))
+    return path, side
+
+
+def _fmt(v: float) -> str:
+    if v == 0 or not np.isfinite(v):
+        return "0" if v == 0 else ""
+    return f"{v:.7g}"
+
+
+__all__ = ["MeasuredData", "MeasuredDataWarning", "read_measured", "write_measured", "estimate_noise",
+           "sidecar_path", "DataError"]

@@ -1,0 +1,168 @@
+"""How well `dcsim diagnose` names hidden effects: a confusion matrix, the false-claim rate, parameter errors.
+
+    python scripts/diagnosis_study.py                      # the full study (hours on a laptop core)
+    python scripts/diagnosis_study.py --reduced            # one noise level, 1 seed per case, 10 clean seeds
+    python scripts/diagnosis_study.py --effects swash_lag,pump_leakage --magnitudes 0.5,1 --jobs 2
+
+Full study: every effect of the library at three magnitudes (0.5, 1, 2 x its typical size) and three sensor noise
+levels (1, 3, 10 x the rig's sensor noise), `--seeds` records each, plus `--clean-seeds` (>= 20) records without a
+hidden effect (the false-claim rate). Every record is diagnosed with the whole library (one effect at most).
+Prints, and writes to --out (JSON):
+  - the confusion matrix: hidden effect (rows) against the verdict (columns: effects, none, ambiguous),
+  - the false-claim rate: share of clean records where an effect was claimed,
+  - the detection rate per effect, magnitude and noise level,
+  - the error of the fitted main parameter when the effect was named (median and worst |relative error|).
+Not part of CI (tests/test_diagnosis.py covers one record per effect).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from dcsim.analysis.diagnosis import DEFAULT_CYCLE, DEFAULT_MODEL, diagnose, make_hidden_effect_record  # noqa: E402
+from dcsim.analysis.diagnosis_effects import EFFECTS  # noqa: E402
+
+
+def one_case(case: dict) -> dict:
+    """Generate one record and diagnose it (run in a worker process)."""
+    warnings.simplefilter("ignore")
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        csv = Path(tmp) / "rec.csv"
+        truth = make_hidden_effect_record(csv, case["effect"], case["magnitude"], case["noise"], case["seed"],
+                                          case["model"], case["cycle"], dt=case["dt"])
+        try:
+            r = diagnose(case["model"], csv, log=None, plots=False, workers=1)
+        except Exception as exc:  # a failed diagnosis is a result of the study too
+            return {**case, "found": "error", "error": str(exc)[:300], "wall_s": time.perf_counter() - t0}
+    out = {**case, "found": r["effect"], "verdict": r["verdict"], "rms_before": r["rms_before"]["overall"],
+           "rms_after": r["rms_after"]["overall"], "wall_s": round(time.perf_counter() - t0, 2)}
+    if case["effect"] in EFFECTS and r["effect"] == case["effect"]:
+        p = EFFECTS[case["effect"]].main
+        key = next(k for k in truth["values"] if k.endswith("." + p.name))
+        out["main_true"], out["main_fit"] = truth["values"][key], r["params"][key]["value"]
+        out["main_rel_error"] = out["main_fit"] / out["main_true"] - 1.0
+    if r["effect"] == "ambiguous":
+        out["between"] = [" + ".join(a["effects"]) for a in r["ambiguous"]]
+    return out
+
+
+def table(results, effects):
+    cols = effects + ["none", "ambiguous", "error"]
+    rows = ["none"] + effects
+    short = {e: "".join(w[0] for w in e.split("_")) for e in cols}
+    short.update({"none": "none", "ambiguous": "amb", "error": "err"})
+    width = max(len(r) for r in rows) + 2
+    head = " " * width + " ".join(f"{short[c]:>5s}" for c in cols)
+    lines = [head]
+    matrix = {}
+    for r in rows:
+        counts = {c: 0 for c in cols}
+        for res in results:
+            if res["effect"] == r:
+                counts[res["found"] if res["found"] in counts else "error"] += 1
+        matrix[r] = counts
+        lines.append(f"{r:{width}s}" + " ".join(f"{counts[c]:5d}" if counts[c] else "    ." for c in cols))
+    legend = ", ".join(f"{short[c]} = {c}" for c in effects)
+    return "\n".join(lines) + f"\n  ({legend})", matrix
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--effects", help="comma-separated subset (default: the whole library)")
+    ap.add_argument("--magnitudes", default="0.5,1,2")
+    ap.add_argument("--noises", default="1,3,10")
+    ap.add_argument("--seeds", type=int, default=3, help="records per effect, magnitude and noise level")
+    ap.add_argument("--clean-seeds", type=int, default=20, help="records without a hidden effect")
+    ap.add_argument("--reduced", action="store_true", help="noise 1 only, 1 seed per case, 10 clean seeds")
+    ap.add_argument("--dt", type=float, default=0.02, help="output step of the records [s]")
+    ap.add_argument("--model", default=str(DEFAULT_MODEL))
+    ap.add_argument("--cycle", default=str(DEFAULT_CYCLE))
+    ap.add_argument("--jobs", type=int, default=2, help="records diagnosed in parallel")
+    ap.add_argument("--out", default="results/diagnosis_study.json")
+    args = ap.parse_args(argv)
+    effects = args.effects.split(",") if args.effects else list(EFFECTS)
+    mags = [float(m) for m in args.magnitudes.split(",")]
+    noises = [float(n) for n in args.noises.split(",")]
+    seeds, clean = args.seeds, args.clean_seeds
+    if args.reduced:
+        noises, seeds, clean = [1.0], 1, 10
+    base = {"model": args.model, "cycle": args.cycle, "dt": args.dt}
+    cases = [{**base, "effect": "none", "magnitude": 0.0, "noise": noises[0], "seed": 1000 + s} for s in range(clean)]
+    for e in effects:
+        for m in mags:
+            for n in noises:
+                for s in range(seeds):
+                    cases.append({**base, "effect": e, "magnitude": m, "noise": n, "seed": 100 * len(cases) + s})
+    print(f"{len(cases)} records ({clean} clean), {args.jobs} in parallel", flush=True)
+    t0 = time.perf_counter()
+    results = []
+    if args.jobs > 1:
+        import multiprocessing as mp
+
+        with mp.get_context("fork").Pool(args.jobs) as pool:
+            for i, res in enumerate(pool.imap_unordered(one_case, cases), 1):
+                results.append(res)
+                print(f"  [{i}/{len(cases)}] {res['effect']:24s} m {res['magnitude']:<4g} noise {res['noise']:<3g} "
+                      f"-> {res['found']} ({res['wall_s']:.0f} s)", flush=True)
+    else:
+        for i, case in enumerate(cases, 1):
+            res = one_case(case)
+            results.append(res)
+            print(f"  [{i}/{len(cases)}] {res['effect']:24s} m {res['magnitude']:<4g} noise {res['noise']:<3g} -> "
+                  f"{res['found']} ({res['wall_s']:.0f} s)", flush=True)
+    wall = time.perf_counter() - t0
+
+    text, matrix = table(results, effects)
+    print("\nconfusion matrix (rows: hidden effect, columns: verdict)\n" + text)
+    clean_res = [r for r in results if r["effect"] == "none"]
+    claims = [r for r in clean_res if r["found"] not in ("none",)]
+    rate = len(claims) / max(len(clean_res), 1)
+    print(f"\nfalse-claim rate on clean records: {len(claims)}/{len(clean_res)} = {100 * rate:.0f} %"
+          + (f" (claimed: {', '.join(r['found'] for r in claims)})" if claims else ""))
+    print("\ndetection rate (named correctly) by magnitude and noise:")
+    print(f"  {'effect':24s} " + " ".join(f"m{m:g}/n{n:g}".rjust(9) for m in mags for n in noises))
+    rates = {}
+    for e in effects:
+        row = []
+        for m in mags:
+            for n in noises:
+                sel = [r for r in results if r["effect"] == e and r["magnitude"] == m and r["noise"] == n]
+                ok = sum(r["found"] == e for r in sel)
+                rates[f"{e}|{m}|{n}"] = ok / max(len(sel), 1)
+                row.append(f"{ok}/{len(sel)}".rjust(9))
+        print(f"  {e:24s} " + " ".join(row))
+    print("\nmain parameter error when named (|fitted / hidden - 1|): median, worst")
+    errors = {}
+    for e in effects:
+        errs = [abs(r["main_rel_error"]) for r in results if r["effect"] == e and "main_rel_error" in r]
+        if errs:
+            errs.sort()
+            errors[e] = {"median": errs[len(errs) // 2], "worst": errs[-1], "n": len(errs)}
+            print(f"  {e:24s} {EFFECTS[e].main.name:8s} median {100 * errors[e]['median']:6.2f} %   worst "
+                  f"{100 * errors[e]['worst']:6.2f} %   ({len(errs)} records)")
+        else:
+            print(f"  {e:24s} never named")
+    amb = [r for r in results if r["found"] == "ambiguous"]
+    for r in amb:
+        print(f"  ambiguous: hidden {r['effect']} (m {r['magnitude']:g}, noise {r['noise']:g}) between "
+              f"{', '.join(r.get('between', []))}")
+    print(f"\n{len(results)} records in {wall / 60:.1f} min")
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"cases": results, "confusion": matrix, "false_claim_rate": rate,
+                               "detection_rates": rates, "main_errors": errors, "wall_s": wall}, indent=1))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
