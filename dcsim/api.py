@@ -9,7 +9,6 @@
 from __future__ import annotations
 
 import html
-from pathlib import Path
 
 from .core.assembly import assemble
 from .core.component import Component, ModelError

@@ -378,7 +378,6 @@ def assemble(root: Component, name: str | None = None) -> DAE:
 
     ode_s = scaled([f[i] / x_nom[i] for i in range(len(x))])
     alg = scaled(g)
-    p_in = [pt.expr for pt in powers]
     quad_terms = scaled(y_pow)
     abs_in = sum(cs.fabs(e) for e, pt in zip(cs.vertsplit(quad_terms) if powers else [], powers) if pt.role == "in")
     quad = cs.vertcat(quad_terms, abs_in if powers else 0)

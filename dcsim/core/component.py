@@ -8,7 +8,7 @@ their ports. The assembler (core/assembly.py) flattens the tree into one DAE.
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import casadi as cs

@@ -47,6 +47,31 @@ def _unit_hint(unit: str) -> str:
     return " (pint reads 'Nm' as nanometre: write 'N*m')" if unit.replace(" ", "") == "Nm" else ""
 
 
+def read_table(path: Path, example_header: str):
+    """The raw table of a measurement CSV: (comment lines, [(name, unit)], [names], [(line number, cells)]).
+
+    The one reader of the format: a `#` comment block, a header row of 'name [unit]' columns, rows of cells;
+    a row with the wrong number of cells is an error naming its line."""
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as exc:
+        raise DataError(f"{path}: cannot read the file ({exc.strerror})") from exc
+    comments, n = [], 0
+    while n < len(lines) and (lines[n].lstrip().startswith("#") or not lines[n].strip()):
+        if lines[n].lstrip().startswith("#"):
+            comments.append(lines[n].lstrip()[1:].removeprefix(" "))
+        n += 1
+    if n == len(lines):
+        raise DataError(f"{path}: no header row after the comment block (expected e.g. '{example_header}')")
+    header = [parse_header(c) for c in lines[n].split(",")]
+    names = [h[0] for h in header]
+    body = [(i + 1, line.split(",")) for i, line in enumerate(lines[n + 1:], start=n + 1) if line.strip()]
+    for lineno, cells in body:
+        if len(cells) != len(names):
+            raise DataError(f"{path}: line {lineno} has {len(cells)} cells, the header has {len(names)} columns")
+    return comments, header, names, body
+
+
 def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = None):
     """Read a measurement CSV. Returns ({name: numpy array in SI}, comments).
 
@@ -56,26 +81,9 @@ def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = N
     """
     path = Path(path)
     optional = optional or {}
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read the file ({exc.strerror})") from exc
-
-    comments, n = [], 0
-    while n < len(lines) and (lines[n].lstrip().startswith("#") or not lines[n].strip()):
-        if lines[n].lstrip().startswith("#"):
-            comments.append(lines[n].lstrip()[1:].removeprefix(" "))
-        n += 1
-    if n == len(lines):
-        raise DataError(f"{path}: no header row after the comment block (expected e.g. 'dp [bar],Q [L/min]')")
-    header = [parse_header(c) for c in lines[n].split(",")]
-    names = [h[0] for h in header]
-    body = [(i + 1, line.split(",")) for i, line in enumerate(lines[n + 1:], start=n + 1) if line.strip()]
+    comments, header, names, body = read_table(path, "dp [bar],Q [L/min]")
     if not body:
         raise DataError(f"{path}: header row but no data rows")
-    for lineno, cells in body:
-        if len(cells) != len(names):
-            raise DataError(f"{path}: line {lineno} has {len(cells)} cells, the header has {len(names)} columns")
 
     out = {}
     for name, si_unit in {**required, **optional}.items():

@@ -47,8 +47,8 @@ import numpy as np
 import yaml
 
 from ..core.component import nearest
-from .csvdata import DataError, convert, metadata
-from .units import UnitError, display_unit, parse_header, same_dimension, to_si
+from .csvdata import DataError, convert, metadata, read_table
+from .units import UnitError, display_unit, same_dimension, to_si
 
 
 class MeasuredDataWarning(UserWarning):
@@ -171,28 +171,12 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
         if warn:
             _warnings.warn(msg, MeasuredDataWarning, stacklevel=3)
 
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read the file ({exc.strerror})") from exc
-    comments, n = [], 0
-    while n < len(lines) and (lines[n].lstrip().startswith("#") or not lines[n].strip()):
-        if lines[n].lstrip().startswith("#"):
-            comments.append(lines[n].lstrip()[1:].removeprefix(" "))
-        n += 1
-    if n == len(lines):
-        raise DataError(f"{path}: no header row after the comment block (expected 'time [s],name [unit],...')")
-    header = [parse_header(c) for c in lines[n].split(",")]
-    names = [h[0] for h in header]
+    comments, header, names, body = read_table(path, "time [s],name [unit],...")
     dup = sorted({c for c in names if names.count(c) > 1})
     if dup:
         raise DataError(f"{path}: column '{dup[0]}' appears more than once in the header")
-    body = [(i + 1, line.split(",")) for i, line in enumerate(lines[n + 1:], start=n + 1) if line.strip()]
     if len(body) < 3:
         raise DataError(f"{path}: {len(body)} data rows; a record needs at least 3")
-    for lineno, cells in body:
-        if len(cells) != len(names):
-            raise DataError(f"{path}: line {lineno} has {len(cells)} cells, the header has {len(names)} columns")
     comment_text = "\n".join(comments)
     spec, side = _read_spec(path, comment_text, sidecar)
 

@@ -21,7 +21,7 @@ import yaml
 
 from ..components import COMPONENT_TYPES
 from ..components.fluid import Fluid
-from ..core.component import Component, ModelError, System, nearest
+from ..core.component import ModelError, System, nearest
 from .units import UnitError, to_si
 
 MODEL_KEYS = ("name", "description", "fluid", "include", "components", "connections", "design", "run", "notes",

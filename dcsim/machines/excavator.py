@@ -158,7 +158,7 @@ class Excavator:
             port_volume = to_si((cfg.get("unit") or {}).get("port_volume", "0.2 L"), "m3")
             volumes = {f"volume_{s}": {"V": port_volume, "beta": self.fluid.beta, "p0": p0}
                        for s, p0 in (("a", pA0), ("b", pB0))}
-            unit = system.add(ServoPumpUnit(f"{name}_unit", pump=pump_values, **volumes,
+            system.add(ServoPumpUnit(f"{name}_unit", pump=pump_values, **volumes,
                                             check_valve=_resolve(cfg.get("check_valve"), self.base),
                                             relief=_resolve(cfg.get("relief") or {"p_set": "350 bar"}, self.base)))
             cyl, x0 = self._cylinder(system, i, name, "dc")

@@ -1,13 +1,12 @@
 """Plots of a diagnosis: where the residuals are (residuals.png) and the gap before and after (before_after.png)."""
 from __future__ import annotations
 
-import matplotlib
+from . import use_headless_backend
 
-matplotlib.use("Agg")
+use_headless_backend()  # Agg for the CLI, the inline backend left alone in Jupyter
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..io.units import to_display  # noqa: E402
 
 REGION_COLOURS = {
     "low_velocity_and_reversals": "tab:orange", "standstill": "0.85", "high_pressure": "tab:red",
