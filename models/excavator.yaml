@@ -63,7 +63,8 @@ sizing:
   losses: [boom_left_unit.charge_pump, boom_left_unit.relief]   # charge pump and low-pressure relief
   p_min: 16 bar                # check valves (1.5 bar) and pump inlets keep well above cavitation
   p_max: 29 bar                # below the 30 bar low-pressure relief
-  weights: [0, 50, 500]        # J per litre of accumulator
+  weights: [50]                # J per litre of accumulator (one point: this problem is large, see README)
   mesh_dt: 100 ms              # the mesh check reports what this resolves (Radau is L-stable for the rest)
+  max_iter: 60                 # 53 000 variables: IPOPT has not converged here yet; stop early and report
 fuel: {eta_diesel: 0.40, eta_mech: 0.98, H: 42.5 MJ/kg, rho: 835 kg/m3}   # paper, Eq. 15
 run: {cycle: ../cycles/lift_7m.yaml, rtol: 1e-5, atol: 1e-6}

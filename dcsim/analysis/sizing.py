@@ -198,15 +198,18 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     target = weights[len(weights) // 2]
     best = min(found, key=lambda f: abs(f[0]["weight_J_per_L"] - target)) if found else None
     if best is None:
-        reasons = "; ".join(e.get("binding", "") for e in front)
+        reasons = "; ".join(f"weight {e['weight_J_per_L']:g} J/L: {e['ipopt_status']}; {e.get('binding', '')}"
+                            for e in front)
         report = {"ipopt_status": [e["ipopt_status"] for e in front], "binding": reasons, "wall_s": wall,
                   "mesh_check": check["text"], "pareto": front}
         if out:
             from ..io.results import write_json
 
             write_json(Path(out) / "sizing.json", {**report, "feasible": False})
-        raise SizingError(f"no design in the bounds meets the constraints on {getattr(cycle, 'name', 'the cycle')}:"
-                          f" {reasons}", report)
+        converged = any("Infeasible" in e["ipopt_status"] for e in front)
+        what = ("no design in the bounds meets the constraints" if converged else
+                "IPOPT found no optimum (not converged: the problem may be too large or badly started)")
+        raise SizingError(f"{what} on {getattr(cycle, 'name', 'the cycle')}: {reasons}", report)
     entry, res, sol, col = best
     acc = setup.accumulator
     report = {
