@@ -29,7 +29,7 @@ def cmd_size(args) -> int:
     try:
         report = size_cycles(model, args.cycle or [None], out, weights)
     except SizingError as exc:
-        print(f"infeasible: {exc}", file=sys.stderr)
+        print(f"no sizing result: {exc}", file=sys.stderr)
         print(f"wrote {out}/sizing.json (feasible: false)", file=sys.stderr)
         return 4
     print(format_report(report))
