@@ -72,6 +72,18 @@ def read_table(path: Path, example_header: str):
     return comments, header, names, body
 
 
+def column_values(path, label: str, body, col: int) -> np.ndarray:
+    """The numbers of one column of read_table's body; an empty cell is NaN, text is an error naming the line."""
+    values = np.empty(len(body))
+    for row, (lineno, cells) in enumerate(body):
+        cell = cells[col].strip()
+        try:
+            values[row] = float(cell) if cell else np.nan
+        except ValueError:
+            raise DataError(f"{path}: {label}, line {lineno}: '{cell}' is not a number") from None
+    return values
+
+
 def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = None):
     """Read a measurement CSV. Returns ({name: numpy array in SI}, comments).
 
@@ -98,13 +110,7 @@ def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = N
         if not same_dimension(unit, si_unit):
             raise DataError(f"{path}: {label} has a unit that is unknown or not convertible to {si_unit}"
                             + _unit_hint(unit))
-        values = np.empty(len(body))
-        for row, (lineno, cells) in enumerate(body):
-            cell = cells[col].strip()
-            try:
-                values[row] = float(cell) if cell else np.nan
-            except ValueError:
-                raise DataError(f"{path}: {label}, line {lineno}: '{cell}' is not a number") from None
+        values = column_values(path, label, body, col)
         bad = np.flatnonzero(np.isnan(values))
         if bad.size:
             raise DataError(f"{path}: {label} has {bad.size} missing or NaN values (first at line {body[bad[0]][0]})")

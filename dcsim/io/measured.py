@@ -47,7 +47,7 @@ import numpy as np
 import yaml
 
 from ..core.component import nearest
-from .csvdata import DataError, convert, metadata, read_table
+from .csvdata import DataError, column_values, convert, metadata, read_table
 from .units import UnitError, display_unit, same_dimension, to_si
 
 
@@ -187,13 +187,7 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
         if not same_dimension(unit, si_unit):
             raise DataError(f"{path}: {label} has a unit that is unknown or not convertible to {si_unit} "
                             f"(the model's unit of {name})")
-        values = np.empty(len(body))
-        for row, (lineno, cells) in enumerate(body):
-            cell = cells[col].strip()
-            try:
-                values[row] = float(cell) if cell else np.nan
-            except ValueError:
-                raise DataError(f"{path}: {label}, line {lineno}: '{cell}' is not a number") from None
+        values = column_values(path, label, body, col)
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size and not nan_ok:
             raise DataError(f"{path}: {label} has {bad.size} missing, NaN or infinite values (first at line "
