@@ -72,6 +72,7 @@ from ..cycles.cycle import Cycle
 from ..cycles.signals import Samples
 from ..io.measured import MeasuredData, read_measured, write_measured
 from ..io.units import UnitError, factor
+from ..solve.search import golden_section
 from ..solve.simulate import SimulationError
 from .diagnosis_effects import EFFECTS, Effect, FitParam, value_from_magnitude
 
@@ -734,25 +735,14 @@ class Problem:
         u0 = self.to_u(theta)
         h = (hi[j] - lo[j]) / (self.GRID - 1)
         a, b = max(lo[j], u0[j] - h), min(hi[j], u0[j] + h)
-        g = (math.sqrt(5) - 1) / 2
 
         def f(x):
             u = u0.copy()
             u[j] = x
             return self.ssr(self.from_u(u), cols)
 
-        c, d = b - g * (b - a), a + g * (b - a)
-        fc, fd = f(c), f(d)
-        for _ in range(n - 2):
-            if fc < fd:
-                b, d, fd = d, c, fc
-                c = b - g * (b - a)
-                fc = f(c)
-            else:
-                a, c, fc = c, d, fd
-                d = a + g * (b - a)
-                fd = f(d)
-        best = min([(fc, c), (fd, d), (f(u0[j]), u0[j])])
+        x, fx = golden_section(f, a, b, n)
+        best = min([(fx, x), (f(u0[j]), u0[j])])
         u = u0.copy()
         u[j] = best[1]
         return self.from_u(u)

@@ -22,6 +22,7 @@ import yaml
 from dcsim.components.smooth import exp, smooth_abs_tanh, smooth_sign
 from dcsim.io.csvdata import DataError, fit_quality, write_yaml
 from dcsim.io.units import to_si
+from dcsim.solve.search import golden_section
 
 GAMMA = 1000.0  # s/m
 
@@ -104,19 +105,8 @@ def fit_stribeck(v, F_R, gamma=GAMMA, v_min=1e-3, c_H_range=(0.1, 1e4), source="
     grid = np.linspace(*np.log(c_H_range), 61)
     best = int(np.argmin([cost(g) for g in grid]))
     lo, hi = grid[max(best - 1, 0)], grid[min(best + 1, len(grid) - 1)]
-    golden = (np.sqrt(5.0) - 1.0) / 2.0
-    a, b = hi - golden * (hi - lo), lo + golden * (hi - lo)
-    fa, fb = cost(a), cost(b)
-    for _ in range(60):  # golden section on the bracket around the best grid point
-        if fa < fb:
-            hi, b, fb = b, a, fa
-            a = hi - golden * (hi - lo)
-            fa = cost(a)
-        else:
-            lo, a, fa = a, b, fb
-            b = lo + golden * (hi - lo)
-            fb = cost(b)
-    c_H = float(np.exp((lo + hi) / 2.0))
+    log_c, _ = golden_section(cost, lo, hi, 62)  # on the bracket around the best grid point
+    c_H = float(np.exp(log_c))
     (f_v, F_C, F_H), _ = _linear_part(v, F_R, c_H)
     params = StribeckParams(float(f_v), float(F_C), float(F_H), c_H, gamma, source)
     stats = fit_quality(F_R, params.force_exact(v), {"v": v})
