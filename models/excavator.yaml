@@ -41,7 +41,7 @@ dc:
   unit: {port_volume: 0.2 L}                         # oil in the servo pump housing's A and B passages
   low_pressure:                                      # one line for all drives (REFERENCE: 20-25 bar, precharge 10-15 bar)
     charge_pump:                                     # pressure compensated, as the paper recommends with an accumulator
-      {type: ChargePump, V: 16 cm3/rev, losses: pressure_compensated, p_comp: 24 bar, dp_band: 2 bar,
+      {type: ChargePump, V: 16 cm3/rev, V_ref: 16 cm3/rev, losses: pressure_compensated, p_comp: 24 bar, dp_band: 2 bar,
        Q_S: 1 L/min, M_S: 2 N*m}                     # 16 cc at 1800 rpm = 29 L/min: mean differential flow + leakage
     relief: {type: ReliefValve, p_set: 30 bar}       # low-pressure relief valve, to tank
     acc:                                             # buffers the differential flows of the lift (about 7 L net)
@@ -58,13 +58,13 @@ design:                        # dcsim size: the DC machine's low-pressure sourc
   acc.p0: [5 bar, 20 bar]
   boom_left_unit.charge_pump.V: [5 cm3/rev, 40 cm3/rev]
 sizing:
+  method: staged               # the source torn out and sized on the drives' recorded flows, checked on the machine
   line_pressure: acc.p
   accumulator: acc
   losses: [boom_left_unit.charge_pump, boom_left_unit.relief]   # charge pump and low-pressure relief
   p_min: 16 bar                # check valves (1.5 bar) and pump inlets keep well above cavitation
   p_max: 29 bar                # below the 30 bar low-pressure relief
-  weights: [50]                # J per litre of accumulator (one point: this problem is large, see README)
-  mesh_dt: 100 ms              # the mesh check reports what this resolves (Radau is L-stable for the rest)
-  max_iter: 60                 # 53 000 variables: IPOPT has not converged here yet; stop early and report
+  weights: [0, 20, 50, 200]    # J per litre of accumulator volume: the Pareto front
+  mesh_dt: 100 ms              # five recording steps: the mesh check reports what this resolves
 fuel: {eta_diesel: 0.40, eta_mech: 0.98, H: 42.5 MJ/kg, rho: 835 kg/m3}   # paper, Eq. 15
 run: {cycle: ../cycles/lift_7m.yaml, rtol: 1e-5, atol: 1e-6}

@@ -15,7 +15,7 @@ components:
   cv_b: {type: PilotCheckValve}
   rv_a: {type: ReliefValve, p_set: 350 bar}
   rv_b: {type: ReliefValve, p_set: 350 bar}
-  cp: {type: ChargePump, V: 4 cm3/rev, losses: constant, Q_S: 0.3 L/min, M_S: 0.8 N*m}   # 6 L/min at 1500 rpm
+  cp: {type: ChargePump, V: 4 cm3/rev, V_ref: 4 cm3/rev, losses: constant, Q_S: 0.3 L/min, M_S: 0.8 N*m}   # 6 L/min at 1500 rpm; losses of this size
   rv_lp: {type: ReliefValve, p_set: 25 bar, G: 10 L/min/bar, width: 0.3 bar}
   acc: {type: Accumulator, V0: 2 L, p0: 12 bar, kappa: 1.4, p_init: 22 bar}
   load: {type: Mass, m: 1000 kg, x0: 150 mm}

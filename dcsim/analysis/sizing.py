@@ -46,7 +46,13 @@ SIZING_DEFAULTS = {
     "mesh_dt": None,
     "degree": 3,
     "max_iter": 200,
+    "method": "full",      # full: collocation of the whole DAE; staged: the torn-out source (sizing_staged)
+    "source": None,        # staged: the source's components (default: the accumulator and the loss owners)
+    "line_port": None,     # staged: the port whose node is the line (default: <accumulator>.A)
+    "outer_max": 4,        # staged: largest number of machine runs per weight
+    "outer_tol": 0.01,     # staged: design change and line-pressure gap (relative) that end the iterations
 }
+METHODS = ("full", "staged")
 
 
 class SizingError(RuntimeError):
@@ -70,6 +76,11 @@ class SizingSetup:
     degree: int
     max_iter: int
     design: dict = field(default_factory=dict)  # parameter name -> (lower, upper) SI
+    method: str = "full"
+    source: list = field(default_factory=list)
+    line_port: str = ""
+    outer_max: int = 4
+    outer_tol: float = 0.01
 
     @classmethod
     def from_model(cls, model) -> "SizingSetup":
@@ -91,51 +102,67 @@ class SizingSetup:
         for o in raw["losses"]:
             if o not in owners:
                 raise ModelError(f"{model.source}: sizing.losses: no losses booked by '{o}'{nearest(o, owners)}")
+        if raw["method"] not in METHODS:
+            raise ModelError(f"{model.source}: sizing.method: '{raw['method']}' is not one of {list(METHODS)}")
         dt = to_si(raw["mesh_dt"], "s") if raw["mesh_dt"] is not None else None
+        source = list(raw["source"] or dict.fromkeys([raw["accumulator"], *raw["losses"]]))
         return cls(raw["line_pressure"], raw["accumulator"], list(raw["losses"]), to_si(raw["p_min"], "Pa"),
                    to_si(raw["p_max"], "Pa"), float(raw["compression_ratio_max"]),
                    [float(to_si(w, "J/L")) if isinstance(w, str) else float(w) for w in raw["weights"]], dt,
-                   int(raw["degree"]), int(raw["max_iter"]), design)
+                   int(raw["degree"]), int(raw["max_iter"]), design, raw["method"], source,
+                   raw["line_port"] or f"{raw['accumulator']}.A", int(raw["outer_max"]), float(raw["outer_tol"]))
 
 
 def _loss_terms(dae, owners):
     return [pt.name for pt in dae.powers if pt.role == "loss" and (pt.where in owners or pt.owner.path in owners)]
 
 
-def _build(model, cycle, setup: SizingSetup, weight: float, start, warm=None):
-    """The collocation problem for one weight; `start` is the IDAS run of the initial design (its initial state
-    is the problem's, so the steady start is computed once), `warm` the previous solution or that run."""
-    from ..solve.collocation import Collocation
-
-    col = Collocation.from_model(model, cycle, dt=setup.mesh_dt, degree=setup.degree, free=setup.design,
-                                 x0=start, warm_start=warm if warm is not None else start)
+def _constrain(col, dae, setup: SizingSetup, weight: float):
+    """The sizing problem on a Collocation (of the whole model or of its torn-out low-pressure source): periodic
+    line, pressure band, compression ratio, precharge, objective. Returns the loss terms counted."""
     col.make_periodic([setup.line_pressure])
     col.add_path_bounds(setup.line_pressure, lower=setup.p_min, upper=setup.p_max)
     acc = setup.accumulator
     V0 = col.param(f"{acc}.V0")
     kappa = col.param(f"{acc}.kappa")
-    if f"{acc}.V_gas" in model.dae.y_names:
+    if f"{acc}.V_gas" in dae.y_names:
         # the compression ratio limit of a bladder accumulator: V_gas >= V0 (1 / r_max)^(1 / kappa)
         col.opti.subject_to(col.signal(f"{acc}.V_gas") / V0 >= (1.0 / setup.r_max) ** (1.0 / kappa))
     if f"{acc}.p0" in setup.design:
         col.opti.subject_to(col.param(f"{acc}.p0") <= 0.9 * setup.p_min)  # precharge below the working band
-    terms = _loss_terms(model.dae, setup.loss_owners)
+    terms = _loss_terms(dae, setup.loss_owners)
     loss = sum(col.energy(t) for t in terms) if terms else 0.0
     objective = loss + weight * 1e3 * V0  # weight in J per litre
     scale = 1e3  # objective in kJ for IPOPT
     col.minimize(objective, scale)
-    return col, terms
+    return terms
+
+
+def _build(model, cycle, setup: SizingSetup, weight: float, start, warm=None):
+    """The collocation problem of the whole model for one weight; `start` is the IDAS run of the initial design
+    (its initial state is the problem's, so the steady start is computed once), `warm` the previous solution."""
+    from ..solve.collocation import Collocation
+
+    col = Collocation.from_model(model, cycle, dt=setup.mesh_dt, degree=setup.degree, free=setup.design,
+                                 x0=start, warm_start=warm if warm is not None else start)
+    return col, _constrain(col, model.dae, setup, weight)
 
 
 def _verify(col, res, setup: SizingSetup):
+    """The optimum re-simulated by IDAS (the same DAE the collocation transcribed) and checked there."""
     sol, dev = col.resimulate(res)
+    return sol, _checks(sol, dev, setup)
+
+
+def _checks(sol, dev: dict, setup: SizingSetup) -> dict:
     p = sol[setup.line_pressure]
-    return sol, {
+    return {
         "p_lp_min_bar": float(np.min(p) / 1e5), "p_lp_max_bar": float(np.max(p) / 1e5),
         "within_bounds": bool(np.min(p) >= setup.p_min * (1 - 1e-3) and np.max(p) <= setup.p_max * (1 + 1e-3)),
         "collocation_vs_idas_max_rel": float(max(dev.values())) if dev else 0.0,
         "collocation_vs_idas_worst_state": max(dev, key=dev.get) if dev else None,
         "collocation_vs_idas_line_rel": float(dev.get(setup.line_pressure, 0.0)),
+        "periodicity_error_bar": float((p[-1] - p[0]) / 1e5),
     }
 
 
@@ -172,27 +199,67 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     cycle = model.resolve_cycle(cycle)
     wall0 = _time.perf_counter()
     base = model.simulate(cycle)  # the initial design: warm start and the mesh check's operating points
-    dt = setup.mesh_dt or (cycle.dt if cycle else 0.01)
-    check = mesh_check(model.dae, base, dt, degree=setup.degree, n_points=3)
-    front, found, warm = [], [], base
-    for w in weights:
-        col, terms = _build(model, cycle, setup, w, base, warm)
-        res = col.solve({"max_iter": setup.max_iter})
-        entry = {"weight_J_per_L": w, "ipopt_status": res.status, "success": res.success,
-                 "iterations": res.iterations, "params": res.params, "objective_kJ": res.objective,
-                 "loss_J": float(sum(res.energy[t] for t in terms)), "size": col.size}
-        if progress:
-            progress(f"  weight {w:g} J/L: {res.status} in {res.iterations} iterations, "
-                     + ", ".join(f"{k} = {v:.4g}" for k, v in res.params.items()))
-        if not res.success:
-            entry["binding"] = _binding(res, col, setup)
+    staged = setup.method == "staged"
+    if staged:
+        from .sizing_staged import TornSource, solve_from_starts
+
+        torn = TornSource(model, setup)
+        base_torn = torn.simulate(base, {})  # the torn-out source on the machine's flows: the warm start
+        dt = setup.mesh_dt or float(base.t[1] - base.t[0])
+        check = mesh_check(torn.dae, base_torn, dt, degree=setup.degree, n_points=3)
+        p_init = f"{setup.accumulator}.p_init"
+        saved = {n: model.get(n) for n in [*setup.design, p_init]}
+    else:
+        dt = setup.mesh_dt or (cycle.dt if cycle else 0.01)
+        check = mesh_check(model.dae, base, dt, degree=setup.degree, n_points=3)
+        warm = base
+    front, found = [], []
+    try:
+        for w in weights:
+            if progress:
+                progress(f"  weight {w:g} J/L:")
+            if staged:
+                starts = [("initial design", saved, base, base_torn)]
+                if found:  # and the previous weight's optimum
+                    prev = found[-1]
+                    starts.insert(0, ("previous weight's optimum", {**prev[1].params, p_init: prev[1].x0[
+                        setup.line_pressure]}, prev[2], prev[1]))
+                res, col, machine_run, stages, tried = solve_from_starts(model, cycle, setup, w, torn, starts,
+                                                                         _constrain, progress)
+                terms = _loss_terms(torn.dae, setup.loss_owners)
+            else:
+                col, terms = _build(model, cycle, setup, w, base, warm)
+                res = col.solve({"max_iter": setup.max_iter})
+            entry = {"weight_J_per_L": w, "ipopt_status": res.status, "success": res.success,
+                     "iterations": res.iterations, "params": res.params, "objective_kJ": res.objective,
+                     "loss_J": float(sum(res.energy[t] for t in terms)), "size": col.size}
+            if progress:
+                progress(f"    {res.status} in {res.iterations} IPOPT iterations, "
+                         + ", ".join(f"{k} = {v:.4g}" for k, v in res.params.items()))
+            if staged:
+                entry["stages"] = stages
+                entry["starts"] = tried
+                entry["converged_stages"] = bool(stages and stages[-1].get("design_change_rel", 1.0)
+                                                 <= setup.outer_tol
+                                                 and stages[-1]["line_collocation_vs_idas_rel"] <= setup.outer_tol)
+            if not res.success:
+                entry["binding"] = _binding(res, col, setup)
+                front.append(entry)
+                continue
+            if staged:
+                sol = machine_run
+                entry.update(_checks(sol, res.deviation(sol, torn.dae.x_names), setup))
+                entry["loss_J_machine_idas"] = float(sum(_energy(sol, t) for t in terms))
+            else:
+                sol, ver = _verify(col, res, setup)
+                entry.update(ver)
             front.append(entry)
-            continue
-        sol, ver = _verify(col, res, setup)
-        entry.update(ver)
-        front.append(entry)
-        found.append((entry, res, sol, col))
-        warm = res
+            found.append((entry, res, sol, col))
+            warm = res
+    finally:
+        if staged:  # the model the caller gave stays as it was
+            for n, v in saved.items():
+                model.set(n, v)
     wall = _time.perf_counter() - wall0
     # the design reported is the one for the middle weight of the front (the others are its trade-off)
     target = weights[len(weights) // 2]
@@ -227,11 +294,16 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
         "collocation_vs_idas_worst_state": entry["collocation_vs_idas_worst_state"],
         "collocation_vs_idas_line_rel": entry["collocation_vs_idas_line_rel"],
         "ipopt_status": res.status, "iterations": res.iterations, "problem_size": col.size,
+        "method": setup.method,
         "wall_s": wall, "mesh_check": check["text"], "mesh_ok": check["ok"],
         "initial_design": {k: model.dae.p_values()[model.dae.p_names.index(k)] for k in setup.design},
         "initial_losses_J": float(sum(_energy(base, t) for t in _loss_terms(model.dae, setup.loss_owners))),
         "pareto": front,
     }
+    if staged:
+        report.update({"stages": entry["stages"], "converged_stages": entry["converged_stages"],
+                       "loss_J_machine_idas": entry["loss_J_machine_idas"], "torn_source": torn.describe(),
+                       "periodicity_error_bar": entry["periodicity_error_bar"]})
     if out:
         write_outputs(report, base, sol, res, setup, out)
     return report

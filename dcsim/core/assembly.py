@@ -279,6 +279,17 @@ class DAE:
             values[self._p_index[name]] = v
         return values
 
+    def expression_function(self, exprs) -> cs.Function:
+        """f(x, z, u, p) -> exprs, all SI: expressions of the components' own symbols (a port's flow, a
+        parameter), evaluated after a run on its states, algebraics and inputs (Solution.evaluate)."""
+        s = self.sym
+        exprs = [cs.SX(e) for e in exprs]
+        if s["alias_from"]:
+            exprs = cs.substitute(exprs, s["alias_from"], s["alias_to"])
+        args = [cs.vertcat(*v) if v else cs.SX(0, 1) for v in (s["x_sym"], s["z_sym"], s["u_sym"])]
+        return cs.Function("probe", [*args, s["p"]], [cs.vertcat(*exprs) if exprs else cs.SX(0, 1)],
+                           ["x", "z", "u", "p"], ["e"])
+
     def __post_init__(self):
         self._p_index = {d.name: i for i, d in enumerate(self.p)}
         self._y_index = {n: i for i, n in enumerate(self.y_names)}
@@ -413,7 +424,9 @@ def assemble(root: Component, name: str | None = None) -> DAE:
         "components": sum(1 for c in comps if not c.children),
     }
     return DAE(name or root.name, x, z_kept, u, p, powers, aliases, dae_fun, out_fun, start_fun, y_names, y_units,
-               {"t": t, "xs": xs, "zs": zs, "u2": u2, "p": p_sym, "ode": ode_s, "alg": alg, "quad": quad},
+               {"t": t, "xs": xs, "zs": zs, "u2": u2, "p": p_sym, "ode": ode_s, "alg": alg, "quad": quad,
+                "x_sym": x_sym, "z_sym": [d.sym for d in z_kept], "u_sym": [d.sym for d in u],
+                "alias_from": alias_syms, "alias_to": alias_repl},
                report)
 
 

@@ -164,7 +164,7 @@ class PumpLossMap:
 
     def scaled(self, V_max_new: float) -> "PumpLossMap":
         """The map of a geometrically similar pump of displacement V_max_new [m3/rad] (module docstring)."""
-        lam = (V_max_new / self.V_max) ** (1.0 / 3.0)
+        lam = similarity_scale(V_max_new / self.V_max)
         # Q_ref scales with lambda^3 / lambda = lambda^2 and Q_S with lambda: K_Q / lambda; M_ref and M_S ~ lambda^3
         return dataclasses.replace(
             self, V_max=V_max_new, omega_ref=self.omega_ref / lam, K_Q=self.K_Q / lam, K_M=self.K_M.copy(),
@@ -255,3 +255,9 @@ def fit_pump_map(eps, omega, dp, T, Q_S_meas, M_S_meas, orders=(3, 2, 2), temper
               **{key: {q: st[key] for q, st in stats.items()} for key in ("R2", "RMS", "worst")},
               "units": {"Q_S": "m3/s", "M_S": "N*m", "eps": "1", "omega": "rad/s", "dp": "Pa", "T": "K"}}
     return lmap, report
+
+
+def similarity_scale(displacement_ratio):
+    """Length scale lambda = (V / V_ref)^(1/3) of a geometrically similar pump (numbers or CasADi expressions).
+    Gap leakage at the same pressure scales with lambda, loss torques with lambda^3 = V / V_ref."""
+    return displacement_ratio ** (1.0 / 3.0)

@@ -35,6 +35,14 @@ class Solution:
             raise KeyError(f"no variable '{name}' in the solution{nearest(name, self._index)}")
         return self._Y[self._index[name]]
 
+    def evaluate(self, exprs) -> np.ndarray:
+        """(len(exprs), len(t)) values of expressions of the model's symbols (e.g. port.Q) along the run."""
+        dae = self.dae
+        f = dae.expression_function(exprs).map(len(self.t))
+        rows = [np.array([self[n] for n in names]) if names else np.zeros((0, len(self.t)))
+                for names in (dae.x_names, dae.z_names, dae.u_names)]
+        return np.array(f(*rows, np.tile(np.asarray(self.p, float)[:, None], (1, len(self.t)))))
+
     def unit(self, name: str) -> str:
         return "s" if name in ("t", "time") else self.dae.y_units[self._index[name]]
 

@@ -22,6 +22,11 @@ Option losses
   of dcsim (no measured charge pump map is published); swap them by parameter.
 - 'none': ideal, lossless.
 
+Size: Q_S and M_S belong to a pump of displacement V_ref. When V_ref is given, a pump of another V (a sizing
+design variable) is a geometrically similar one: Q_S scales with lambda = (V / V_ref)^(1/3), M_S with lambda^3
+(the law the servo pump maps are scaled by, `dcsim.losses.pump_map.similarity_scale`). Without it the losses do
+not depend on V, and a sizing would find a larger pump free.
+
 Energy: the shaft torque M = eps V dp + M_SCP (the ShaftSpeed counts the input), hydraulic power out
 (Q_P_out p_P - Q_S_in p_S); loss = M omega - hydraulic power = Q_SCP dp + M_SCP omega exactly.
 """
@@ -29,6 +34,7 @@ from __future__ import annotations
 
 from ...core.component import Component, Option, Param
 from ...core.ports import HYDRAULIC, ROTATIONAL
+from ...losses.pump_map import similarity_scale
 from .. import smooth
 
 
@@ -44,6 +50,8 @@ class ChargePump(Component):
         "eps_min": Param("1", 0.0, "minimum displacement fraction (pressure_compensated)", bounds=(0, 1)),
         "p_ref": Param("Pa", 25e5, "reference pressure of the loss polynomial (pressure_compensated)",
                        bounds=(1e3, None)),
+        "V_ref": Param("m3/rad", 0.0, "displacement Q_S and M_S were measured at (0: losses independent of V)",
+                       bounds=(0, None)),
         "m_0": Param("1", 0.3, "torque loss polynomial: constant part"),
         "m_e": Param("1", 0.2, "torque loss polynomial: eps part"),
         "m_p": Param("1", 0.1, "torque loss polynomial: dp / p_ref part"),
@@ -59,18 +67,22 @@ class ChargePump(Component):
         dp = pp.p - s.p
         mode = self.opt("losses")
         run = smooth.tanh(omega / 1.0)
+        Q_S, M_S = self.par("Q_S"), self.par("M_S")
+        if self.value("V_ref") > 0:  # a geometrically similar pump of another size
+            lam = similarity_scale(self.par("V") / self.par("V_ref"))
+            Q_S, M_S = Q_S * lam, M_S * lam ** 3
         if mode == "pressure_compensated":
             band = self.par("dp_band")
             eps = smooth.smooth_clip((self.par("p_comp") + band - pp.p) / band, self.par("eps_min"), 1.0, 0.02)
             rel = dp / self.par("p_ref")
-            q_loss = self.par("Q_S") * rel
-            m_loss = self.par("M_S") * (self.par("m_0") + self.par("m_e") * eps + self.par("m_p") * rel
+            q_loss = Q_S * rel
+            m_loss = M_S * (self.par("m_0") + self.par("m_e") * eps + self.par("m_p") * rel
                                         + self.par("m_ep") * eps * rel) * run
         else:
             eps = 1.0
             if mode == "constant":
-                q_loss = self.par("Q_S") * smooth.tanh(dp / 1e5)
-                m_loss = self.par("M_S") * run
+                q_loss = Q_S * smooth.tanh(dp / 1e5)
+                m_loss = M_S * run
             else:
                 q_loss, m_loss = 0.0, 0.0
         q_ideal = eps * self.par("V") * omega

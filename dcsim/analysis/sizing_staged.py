@@ -1,0 +1,152 @@
+"""Staged sizing: the low-pressure source torn out of the machine, sized on the flows the machine draws from it.
+
+A machine's drives draw their differential flows from the common low-pressure line; what they draw is set by the
+cylinders' motion and barely by the line pressure. The staged problem therefore solves a small optimal-control
+problem of the low-pressure source alone (the very components of the machine, copied with their equations, see
+`dcsim.core.tearing`), with the net flow of the rest of the machine, its shaft speed and tank pressure imposed as
+recorded in an IDAS run of the whole machine. The optimum goes back into the whole machine, IDAS runs it again,
+the flows are recorded again, and so on until the design and the line pressure no longer change (block
+Gauss-Seidel between the machine and its low-pressure source). Every reported number of the line comes from the
+IDAS run of the whole machine at the final design.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.component import ModelError
+from ..core.tearing import cuts, record, subsystem
+
+
+class TornSource:
+    """The low-pressure source of a model as a model of its own, driven by a recorded run of the whole model."""
+
+    def __init__(self, model, setup):
+        from ..api import Model
+
+        members = setup.source
+        model.dae  # noqa: B018 - build the whole model so that its ports exist
+        self.cuts = cuts(model.system, members, [setup.line_port])
+        if not any(c.imposed == "through" for c in self.cuts):
+            raise ModelError(f"{model.source}: sizing.line_port: '{setup.line_port}' meets no other component")
+        self.model = Model(subsystem(model.system, members, self.cuts, name=f"{model.name}_lp_source"),
+                           source=f"{model.source} (low-pressure source torn out: {', '.join(members)})",
+                           run_settings={k: v for k, v in model.run_settings.items() if k in ("rtol", "atol")})
+        self.setup = setup
+        self.whole = model
+
+    @property
+    def dae(self):
+        return self.model.dae
+
+    def describe(self) -> list[dict]:
+        return [{"boundary": c.name, "imposed": c.imposed, "members": c.inside, "rest": c.outside}
+                for c in self.cuts]
+
+    def grid(self, run) -> tuple[np.ndarray, int]:
+        """The torn problem's input grid and mesh refinement: the recording's grid, coarsened to sizing.mesh_dt
+        when that is a multiple of the recording step, refined when mesh_dt divides it."""
+        t = np.asarray(run.t)
+        dt, step = float(t[1] - t[0]), self.setup.mesh_dt
+        if step is None or abs(step - dt) <= 1e-9 * dt:
+            return t, 1
+        ratio = step / dt if step > dt else dt / step
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ModelError(f"{self.model.source}: sizing.mesh_dt = {step * 1e3:g} ms must be a multiple or a "
+                             f"divisor of the cycle's output step {dt * 1e3:g} ms (the staged problem's inputs)")
+        return (t[::int(round(ratio))], 1) if step > dt else (t, int(round(ratio)))
+
+    def inputs(self, run):
+        """The rest of the machine as recorded in `run`, on the torn problem's grid: ({input: SI values}, grid,
+        refinement, interpolant). On a coarser grid each value is the mean over one mesh step around its time,
+        so that the volume a flow delivers over an interval is kept."""
+        rec = record(run, self.cuts, self.whole.system)
+        t = np.asarray(run.t)
+        grid, refine = self.grid(run)
+        if len(grid) < len(t):
+            h = grid[1] - grid[0]
+            rec = {k: _window_mean(t, v, grid, h) for k, v in rec.items()}
+        return rec, grid, refine, (lambda tt: {k: np.interp(tt, grid, v) for k, v in rec.items()})
+
+    def initial_state(self, run) -> dict:
+        return {n: float(run[n][0]) for n in self.dae.x_names}
+
+    def simulate(self, run, params: dict):
+        """IDAS run of the torn-out source on the recording of `run` (the warm start and the mesh check)."""
+        _, grid, _, fn = self.inputs(run)
+        return self.model.simulator.run(float(grid[-1]), float(grid[1] - grid[0]), fn, params, False,
+                                        x0=self.initial_state(run), t0=float(grid[0]))
+
+    def collocation(self, run, params: dict, warm):
+        from ..solve.collocation import Collocation
+
+        _, grid, refine, fn = self.inputs(run)
+        return Collocation(self.dae, grid, fn, params=params, degree=self.setup.degree, free=self.setup.design,
+                           refine=refine, x0=self.initial_state(run), warm_start=warm,
+                           simulator=self.model.simulator)
+
+
+def _window_mean(t, values, grid, h):
+    """Mean of a sampled signal over [g - h/2, g + h/2] (clipped to the record) at every grid time g."""
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (values[1:] + values[:-1]) * np.diff(t))])
+    lo, hi = np.clip(grid - h / 2, t[0], t[-1]), np.clip(grid + h / 2, t[0], t[-1])
+    return (np.interp(hi, t, cum) - np.interp(lo, t, cum)) / (hi - lo)
+
+
+def design_change(setup, old: dict, new: dict) -> float:
+    """Largest change of a design variable, relative to its range."""
+    return max(abs(new[n] - old[n]) / (hi - lo) for n, (lo, hi) in setup.design.items())
+
+
+def solve_staged(model, cycle, setup, weight, torn: TornSource, run, warm, constrain, progress=None):
+    """Outer iterations for one weight. `run`: the whole model's IDAS run at the current design; `warm`: the
+    previous collocation result (or the torn source's own IDAS run). Returns (result, collocation, run of the
+    whole model at the result's design or None, history)."""
+    acc, line = setup.accumulator, setup.line_pressure
+    current = {n: model.get(n) for n in setup.design}
+    history = []
+    res = col = None
+    for k in range(setup.outer_max):
+        col = torn.collocation(run, current, warm)
+        constrain(col, torn.dae, setup, weight)
+        res = col.solve({"max_iter": setup.max_iter})
+        if not res.success:
+            history.append({"iteration": k + 1, "ipopt_status": res.status, "ipopt_iterations": res.iterations})
+            return res, col, None, history
+        for n, v in res.params.items():
+            model.set(n, v)
+        model.set(f"{acc}.p_init", res.x0[line])  # the periodic regime starts where the collocation says
+        new_run = model.simulate(cycle)
+        line_dev = res.deviation(new_run, [line])[line]
+        change = design_change(setup, current, res.params)
+        history.append({"iteration": k + 1, "ipopt_status": res.status, "ipopt_iterations": res.iterations,
+                        "design": dict(res.params), "design_change_rel": change,
+                        "line_collocation_vs_idas_rel": line_dev,
+                        "p_lp_min_bar": float(new_run[line].min() / 1e5),
+                        "p_lp_max_bar": float(new_run[line].max() / 1e5)})
+        if progress:
+            progress(f"    stage {k + 1}: {res.iterations} IPOPT iterations, design change {100 * change:.2f} %, "
+                     f"line pressure collocation vs machine IDAS {100 * line_dev:.2f} % of its range")
+        current, run, warm = dict(res.params), new_run, res
+        if change <= setup.outer_tol and line_dev <= setup.outer_tol:
+            break
+    return res, col, run, history
+
+
+def solve_from_starts(model, cycle, setup, weight, torn: TornSource, starts, constrain, progress=None):
+    """The staged problem for one weight from several starts (label, {parameter: SI value} incl. the
+    accumulator's p_init, the machine's run at that design, warm start); the problem is not convex in the charge
+    pump size, so the best successful optimum is kept. Returns (result, collocation, machine run, stages,
+    [what each start gave])."""
+    best, tried = None, []
+    for label, values, run, warm in starts:
+        for n, v in values.items():
+            model.set(n, v)
+        if progress:
+            progress(f"    from the {label}:")
+        res, col, machine_run, stages = solve_staged(model, cycle, setup, weight, torn, run, warm, constrain,
+                                                     progress)
+        tried.append({"start": label, "ipopt_status": res.status, "objective_kJ": res.objective,
+                      "design": dict(res.params)})
+        if best is None or (res.success and (not best[0].success or res.objective < best[0].objective)):
+            best = (res, col, machine_run, stages)
+    return (*best, tried)
