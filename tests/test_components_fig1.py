@@ -210,6 +210,21 @@ def test_charge_pump_steady_flow_is_displacement_times_speed_minus_leakage():
     assert abs(sol.ledger()["closure_rel"]) < 1e-6
 
 
+def test_a_charge_pump_eight_times_the_reference_size_leaks_twice_and_drags_eight_times():
+    # geometric similarity: lambda = (V / V_ref)^(1/3) = 2, leakage ~ lambda, loss torque ~ lambda^3
+    V_ref = 4e-6 / (2 * math.pi)
+    n = 1500 * 2 * math.pi / 60
+    Q_S, M_S = 0.3e-3 / 60, 0.8
+    sol = _charge_circuit(V=8 * V_ref, V_ref=V_ref, losses="constant", Q_S=Q_S, M_S=M_S).simulate(t_end=0.2, dt=0.01)
+    assert sol["cp.Q_S"][-1] == pytest.approx(2 * Q_S, rel=1e-4)
+    assert sol["cp.Q_out"][-1] == pytest.approx(8 * V_ref * n - 2 * Q_S, rel=1e-5)
+    dp = sol["lp.p"][-1]
+    assert sol["cp.P_loss_charge_pump"][-1] == pytest.approx(2 * Q_S * dp + 8 * M_S * n, rel=1e-4)
+    # at its reference size the losses are the given ones
+    ref = _charge_circuit(V=V_ref, V_ref=V_ref, losses="constant", Q_S=Q_S, M_S=M_S).simulate(t_end=0.2, dt=0.01)
+    assert ref["cp.P_loss_charge_pump"][-1] == pytest.approx(Q_S * ref["lp.p"][-1] + M_S * n, rel=1e-4)
+
+
 def test_pressure_compensated_charge_pump_delivers_only_what_is_taken():
     V = 4e-6 / (2 * math.pi)
     n = 1500 * 2 * math.pi / 60

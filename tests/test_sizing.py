@@ -64,12 +64,50 @@ def test_an_infeasible_band_names_the_binding_constraint(tmp_path):
     assert "acc.V0 at its upper bound" in str(info.value)
 
 
-@pytest.mark.slow
-def test_sized_rig_keeps_its_line_in_the_band_when_resimulated_with_idas(tmp_path):
+def test_staged_and_full_sizing_of_the_rig_find_the_same_design(tmp_path):
+    # two independent computations: the whole rig's DAE collocated, and its low-pressure source torn out and
+    # sized on the recorded drive flows (re-run on the whole rig until the flows stop changing)
+    full = size(load_model("models/sizing_rig.yaml"), None, None, weights=[100.0], progress=None)
+    assert full["ipopt_status"] == "Solve_Succeeded"
+    assert full["within_bounds"]  # the IDAS re-simulation of the optimum keeps the band
+    assert full["collocation_vs_idas_line_rel"] < 0.01  # the line pressure, what the sizing is about
+    assert full["loss_J"] < full["initial_losses_J"]  # less lost in the charge pump and relief than at the start
     model = load_model("models/sizing_rig.yaml")
-    report = size(model, None, tmp_path, weights=[100.0], progress=None)
-    assert report["ipopt_status"] == "Solve_Succeeded"
+    model.data["sizing"]["method"] = "staged"
+    initial = {n: model.get(n) for n in full["design"]}
+    staged = size(model, None, tmp_path, weights=[100.0], progress=None)
+    assert staged["method"] == "staged" and staged["converged_stages"]
+    assert len(staged["stages"]) >= 2  # the first stage's flows came from the initial design: it had to iterate
+    for name, value in full["design"].items():
+        lo, hi = model.system[name.rsplit(".", 1)[0]].design[name.rsplit(".", 1)[1]]
+        assert abs(staged["design"][name] - value) < 0.02 * (hi - lo), name
+    assert staged["loss_J"] == pytest.approx(full["loss_J"], rel=0.02)
+    assert staged["loss_J_machine_idas"] == pytest.approx(staged["loss_J"], rel=0.01)
+    assert staged["within_bounds"] and abs(staged["periodicity_error_bar"]) < 0.05
+    # the torn problem is much smaller than the whole one
+    assert staged["problem_size"]["n_var"] < 0.5 * full["problem_size"]["n_var"]
+    # the caller's model keeps its design
+    assert {n: model.get(n) for n in initial} == initial
+
+
+def test_excavator_lift_sizing_gives_a_design_that_the_whole_machine_confirms(tmp_path):
+    model = load_model("models/excavator.yaml", system="dc")
+    report = size(model, "cycles/lift_7m.yaml", tmp_path, weights=[20.0, 200.0], progress=None)
+    assert report["ipopt_status"] == "Solve_Succeeded" and report["converged_stages"]
+    # the IDAS run of the whole machine (seven drives) at the optimum keeps the band and is periodic
     assert report["within_bounds"]
-    assert report["collocation_vs_idas_line_rel"] < 0.01  # the line pressure, what the sizing is about
-    # the optimum loses less in the charge pump and relief than the initial design does
-    assert report["loss_J"] < report["initial_losses_J"]
+    assert report["p_lp_min_bar"] >= 16.0 - 0.02 and report["p_lp_max_bar"] <= 29.0 + 0.02
+    assert abs(report["periodicity_error_bar"]) < 0.05
+    assert report["collocation_vs_idas_line_rel"] < 0.01
+    # the initial design does not: its line sags below p_min and ends lower than it starts
+    assert report["initial_p_lp_bar"][0] < 16.0 and report["initial_periodicity_error_bar"] < -1.0
+    # a dearer accumulator buys a smaller one at more losses: the front is monotone
+    low, high = report["pareto"]
+    V = [next(v for k, v in e["params"].items() if k.endswith(".V0")) for e in (low, high)]
+    assert V[1] < V[0] and high["loss_J"] > low["loss_J"]
+    # the precharge is at its limit below the band (more precharge stores more oil in the band)
+    assert report["precharge_bar"] == pytest.approx(0.9 * 16.0, abs=0.05)
+    for key in ("accumulator_volume_l", "precharge_bar", "charge_pump_cm3", "objective", "p_lp_min_bar",
+                "p_lp_max_bar", "collocation_vs_idas_max_rel", "ipopt_status", "wall_s"):
+        assert key in report
+    assert (tmp_path / "pareto.png").exists() and (tmp_path / "lp_pressure.png").exists()

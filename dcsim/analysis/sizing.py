@@ -298,12 +298,16 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
         "wall_s": wall, "mesh_check": check["text"], "mesh_ok": check["ok"],
         "initial_design": {k: model.dae.p_values()[model.dae.p_names.index(k)] for k in setup.design},
         "initial_losses_J": float(sum(_energy(base, t) for t in _loss_terms(model.dae, setup.loss_owners))),
+        "initial_p_lp_bar": [float(base[setup.line_pressure].min() / 1e5),
+                             float(base[setup.line_pressure].max() / 1e5)],
+        "initial_periodicity_error_bar": float((base[setup.line_pressure][-1] - base[setup.line_pressure][0]) / 1e5),
+        "p_lp_start_bar": float(res.x0[setup.line_pressure] / 1e5),
+        "periodicity_error_bar": entry["periodicity_error_bar"],
         "pareto": front,
     }
     if staged:
         report.update({"stages": entry["stages"], "converged_stages": entry["converged_stages"],
-                       "loss_J_machine_idas": entry["loss_J_machine_idas"], "torn_source": torn.describe(),
-                       "periodicity_error_bar": entry["periodicity_error_bar"]})
+                       "loss_J_machine_idas": entry["loss_J_machine_idas"], "torn_source": torn.describe()})
     if out:
         write_outputs(report, base, sol, res, setup, out)
     return report
@@ -334,13 +338,23 @@ def format_report(r: dict) -> str:
              f"  precharge                    {r['precharge_bar']:8.2f} bar"]
     if r.get("charge_pump_cm3") is not None:
         lines.append(f"  charge pump displacement     {r['charge_pump_cm3']:8.2f} cm3/rev")
-    lines += [f"  losses counted               {r['loss_J'] / 1e3:8.3f} kJ (initial design "
-              f"{r['initial_losses_J'] / 1e3:.3f} kJ)",
+    lo, hi = r["initial_p_lp_bar"]
+    lines += [f"  losses counted               {r['loss_J'] / 1e3:8.3f} kJ over the cycle",
               f"  low-pressure line (IDAS)     {r['p_lp_min_bar']:.2f} .. {r['p_lp_max_bar']:.2f} bar within "
-              f"{r['bounds_bar'][0]:.1f} .. {r['bounds_bar'][1]:.1f} bar: {'yes' if r['within_bounds'] else 'NO'}",
+              f"{r['bounds_bar'][0]:.1f} .. {r['bounds_bar'][1]:.1f} bar: {'yes' if r['within_bounds'] else 'NO'}; "
+              f"starts at {r['p_lp_start_bar']:.2f} bar, ends {r['periodicity_error_bar']:+.3f} bar from it",
+              f"  initial design               {r['initial_losses_J'] / 1e3:8.3f} kJ, line {lo:.2f} .. {hi:.2f} bar, "
+              f"ends {r['initial_periodicity_error_bar']:+.2f} bar from its start",
               f"  collocation vs IDAS          line pressure {100 * r['collocation_vs_idas_line_rel']:.2f} % of its "
               f"range; largest {100 * r['collocation_vs_idas_max_rel']:.2f} % ({r['collocation_vs_idas_worst_state']})",
               "  Pareto front (weight J/L: losses kJ, accumulator L):"]
+    if r.get("method") == "staged":
+        st = r["stages"]
+        members = sorted({m.rsplit(".", 1)[0] for c in r["torn_source"] for m in c["members"]})
+        lines.insert(-1, f"  staged: {', '.join(members)} torn out; {len(st)} machine run(s) for this weight, last "
+                         f"design change {100 * st[-1]['design_change_rel']:.2f} % "
+                         f"({'converged' if r['converged_stages'] else 'NOT converged'}); the line above is the "
+                         f"whole machine's IDAS run; collocation vs IDAS: the torn source against that run")
     for e in r["pareto"]:
         V = next((v for k, v in e["params"].items() if k.endswith(".V0")), float("nan"))
         lines.append(f"    {e['weight_J_per_L']:8.1f}: {e['loss_J'] / 1e3:8.3f} kJ, {V * 1e3:7.2f} L  "

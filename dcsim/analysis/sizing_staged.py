@@ -146,7 +146,8 @@ def solve_from_starts(model, cycle, setup, weight, torn: TornSource, starts, con
         res, col, machine_run, stages = solve_staged(model, cycle, setup, weight, torn, run, warm, constrain,
                                                      progress)
         tried.append({"start": label, "ipopt_status": res.status, "objective_kJ": res.objective,
-                      "design": dict(res.params)})
+                      "design": dict(res.params), "machine_runs": sum(1 for s in stages if "design" in s),
+                      "ipopt_iterations": sum(s["ipopt_iterations"] for s in stages)})
         if best is None or (res.success and (not best[0].success or res.objective < best[0].objective)):
             best = (res, col, machine_run, stages)
     return (*best, tried)

@@ -27,8 +27,11 @@ def plot_lp_pressure(res, sol, base, setup, path=None):
     name = setup.line_pressure
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(base.t, base[name] / 1e5, color="0.6", lw=1, label="initial design (IDAS)")
-    ax.plot(res.t, res[name] / 1e5, lw=2, label="optimum, collocation")
-    ax.plot(sol.t, sol[name] / 1e5, "--", lw=1.5, label="optimum, IDAS re-simulation")
+    ax.plot(res.t, res[name] / 1e5, lw=2, label="optimum, collocation" + (
+        " (torn-out source)" if getattr(setup, "method", "full") == "staged" else ""))
+    staged = getattr(setup, "method", "full") == "staged"
+    ax.plot(sol.t, sol[name] / 1e5, "--", lw=1.5,
+            label="optimum, IDAS run of the whole machine" if staged else "optimum, IDAS re-simulation")
     for p, label in ((setup.p_min, "p_min"), (setup.p_max, "p_max")):
         ax.axhline(p / 1e5, color="r", ls=":", lw=1)
         ax.text(base.t[0], p / 1e5, f" {label}", color="r", va="bottom", fontsize=8)
