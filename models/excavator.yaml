@@ -57,6 +57,7 @@ design:                        # dcsim size: the DC machine's low-pressure sourc
   acc.V0: [5 L, 60 L]
   acc.p0: [5 bar, 20 bar]
   boom_left_unit.charge_pump.V: [5 cm3/rev, 40 cm3/rev]
+  boom_left_unit.charge_pump.p_comp: [18 bar, 28 bar]   # compensator setting: where the charge pump backs off
 sizing:
   method: staged               # the source torn out and sized on the drives' recorded flows, checked on the machine
   line_pressure: acc.p

@@ -111,3 +111,23 @@ def test_excavator_lift_sizing_gives_a_design_that_the_whole_machine_confirms(tm
                 "p_lp_max_bar", "collocation_vs_idas_max_rel", "ipopt_status", "wall_s"):
         assert key in report
     assert (tmp_path / "pareto.png").exists() and (tmp_path / "lp_pressure.png").exists()
+
+
+def test_joint_sizing_on_two_cycles_keeps_the_band_on_both(tmp_path):
+    # one NLP over the lift and a dig-dump cycle: the same design, each cycle periodic on its own
+    model = load_model("models/excavator.yaml", system="dc")
+    joint = size(model, ["cycles/lift_7m.yaml", "cycles/dig_dump.yaml"], tmp_path, weights=[50.0], progress=None)
+    assert joint["ipopt_status"] == "Solve_Succeeded" and joint["converged_stages"]
+    assert [c["cycle"] for c in joint["per_cycle"]] == ["lift_7m", "dig_dump"]
+    for c in joint["per_cycle"]:  # the whole machine's IDAS run of each cycle at the joint design
+        assert c["within_bounds"] and abs(c["periodicity_error_bar"]) < 0.05, c
+    assert joint["loss_J"] == pytest.approx(sum(c["loss_J"] for c in joint["per_cycle"]), rel=1e-9)
+    # the lift takes oil from the line, the dig-dump cycle gives some back on the way down: one line serves
+    # both, so the joint design stores more than the lift alone needs
+    lift = size(model, "cycles/lift_7m.yaml", None, weights=[50.0], progress=None)
+    assert joint["accumulator_volume_l"] > 1.5 * lift["accumulator_volume_l"]
+    # and the lift's own optimum does not keep the dig-dump cycle in the band
+    for name, value in lift["design"].items():
+        model.set(name, value)
+    dig = model.simulate("cycles/dig_dump.yaml")["acc.p"]
+    assert dig.min() < 16e5 or dig.max() > 29e5

@@ -117,41 +117,40 @@ def _loss_terms(dae, owners):
     return [pt.name for pt in dae.powers if pt.role == "loss" and (pt.where in owners or pt.owner.path in owners)]
 
 
-def _constrain(col, dae, setup: SizingSetup, weight: float):
-    """The sizing problem on a Collocation (of the whole model or of its torn-out low-pressure source): periodic
-    line, pressure band, compression ratio, precharge, objective. Returns the loss terms counted."""
-    col.make_periodic([setup.line_pressure])
-    col.add_path_bounds(setup.line_pressure, lower=setup.p_min, upper=setup.p_max)
+def _pose(cols, dae, setup: SizingSetup, weight: float):
+    """The sizing problem on one or several Collocations sharing one NLP (one per cycle; of the whole model or
+    of its torn-out low-pressure source): periodic line, pressure band and compression ratio on each, precharge
+    below the band, objective = the losses summed over the cycles + w V0. Returns the loss terms counted."""
     acc = setup.accumulator
-    V0 = col.param(f"{acc}.V0")
-    kappa = col.param(f"{acc}.kappa")
-    if f"{acc}.V_gas" in dae.y_names:
-        # the compression ratio limit of a bladder accumulator: V_gas >= V0 (1 / r_max)^(1 / kappa)
-        col.opti.subject_to(col.signal(f"{acc}.V_gas") / V0 >= (1.0 / setup.r_max) ** (1.0 / kappa))
-    if f"{acc}.p0" in setup.design:
-        col.opti.subject_to(col.param(f"{acc}.p0") <= 0.9 * setup.p_min)  # precharge below the working band
     terms = _loss_terms(dae, setup.loss_owners)
-    loss = sum(col.energy(t) for t in terms) if terms else 0.0
-    objective = loss + weight * 1e3 * V0  # weight in J per litre
-    scale = 1e3  # objective in kJ for IPOPT
-    col.minimize(objective, scale)
+    V0 = cols[0].param(f"{acc}.V0")
+    loss = 0.0
+    for col in cols:
+        col.make_periodic([setup.line_pressure])
+        col.add_path_bounds(setup.line_pressure, lower=setup.p_min, upper=setup.p_max)
+        if f"{acc}.V_gas" in dae.y_names:
+            # the compression ratio limit of a bladder accumulator: V_gas >= V0 (1 / r_max)^(1 / kappa)
+            kappa = col.param(f"{acc}.kappa")
+            col.opti.subject_to(col.signal(f"{acc}.V_gas") / V0 >= (1.0 / setup.r_max) ** (1.0 / kappa))
+        loss = loss + (sum(col.energy(t) for t in terms) if terms else 0.0)
+    if f"{acc}.p0" in setup.design:
+        cols[0].opti.subject_to(cols[0].param(f"{acc}.p0") <= 0.9 * setup.p_min)  # precharge below the band
+    cols[0].minimize(loss + weight * 1e3 * V0, 1e3)  # weight in J per litre; the objective in kJ for IPOPT
     return terms
 
 
-def _build(model, cycle, setup: SizingSetup, weight: float, start, warm=None):
-    """The collocation problem of the whole model for one weight; `start` is the IDAS run of the initial design
-    (its initial state is the problem's, so the steady start is computed once), `warm` the previous solution."""
+def _solve_full(model, cycles, setup: SizingSetup, weight: float, bases, warms):
+    """The collocation of the whole model, one transcription per cycle in one NLP; `bases` are the IDAS runs of
+    the initial design (their initial states are the problem's, so the steady start is computed once)."""
     from ..solve.collocation import Collocation
 
-    col = Collocation.from_model(model, cycle, dt=setup.mesh_dt, degree=setup.degree, free=setup.design,
-                                 x0=start, warm_start=warm if warm is not None else start)
-    return col, _constrain(col, model.dae, setup, weight)
-
-
-def _verify(col, res, setup: SizingSetup):
-    """The optimum re-simulated by IDAS (the same DAE the collocation transcribed) and checked there."""
-    sol, dev = col.resimulate(res)
-    return sol, _checks(sol, dev, setup)
+    cols = []
+    for cycle, base, warm in zip(cycles, bases, warms):
+        cols.append(Collocation.from_model(model, cycle, dt=setup.mesh_dt, degree=setup.degree, free=setup.design,
+                                           x0=base, warm_start=warm, shared=cols[0] if cols else None))
+    terms = _pose(cols, model.dae, setup, weight)
+    first = cols[0].solve({"max_iter": setup.max_iter})
+    return [first] + [c.result_of(first) for c in cols[1:]], cols, terms
 
 
 def _checks(sol, dev: dict, setup: SizingSetup) -> dict:
@@ -163,6 +162,20 @@ def _checks(sol, dev: dict, setup: SizingSetup) -> dict:
         "collocation_vs_idas_worst_state": max(dev, key=dev.get) if dev else None,
         "collocation_vs_idas_line_rel": float(dev.get(setup.line_pressure, 0.0)),
         "periodicity_error_bar": float((p[-1] - p[0]) / 1e5),
+    }
+
+
+def _combine(per_cycle: list[dict]) -> dict:
+    """The checks of several cycles as one: the widest excursion, the worst agreement, all within bounds."""
+    worst = max(per_cycle, key=lambda c: c["collocation_vs_idas_max_rel"])
+    return {
+        "p_lp_min_bar": min(c["p_lp_min_bar"] for c in per_cycle),
+        "p_lp_max_bar": max(c["p_lp_max_bar"] for c in per_cycle),
+        "within_bounds": all(c["within_bounds"] for c in per_cycle),
+        "collocation_vs_idas_max_rel": worst["collocation_vs_idas_max_rel"],
+        "collocation_vs_idas_worst_state": worst["collocation_vs_idas_worst_state"],
+        "collocation_vs_idas_line_rel": max(c["collocation_vs_idas_line_rel"] for c in per_cycle),
+        "periodicity_error_bar": max((c["periodicity_error_bar"] for c in per_cycle), key=abs),
     }
 
 
@@ -190,77 +203,93 @@ def _binding(res, col, setup: SizingSetup) -> str:
     return "; ".join(lines) or "no bound violated at the last iterate"
 
 
+def _cycle_name(cycle) -> str:
+    return str(getattr(cycle, "name", None) or getattr(cycle, "source", None) or "the model's cycle")
+
+
 def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
-    """Size the low-pressure source on one cycle; returns the report (also written to out/sizing.json)."""
+    """Size the low-pressure source on one cycle or several at once (a list: one NLP, the losses summed over
+    the cycles, the band kept on each); returns the report (also written to out/sizing.json)."""
     from ..solve.collocation import mesh_check
 
     setup = SizingSetup.from_model(model)
     weights = list(weights) if weights is not None else setup.weights
-    cycle = model.resolve_cycle(cycle)
+    cycles = [model.resolve_cycle(c) for c in (cycle if isinstance(cycle, (list, tuple)) else [cycle])]
     wall0 = _time.perf_counter()
-    base = model.simulate(cycle)  # the initial design: warm start and the mesh check's operating points
+    bases = [model.simulate(c) for c in cycles]  # the initial design: warm starts, mesh check, comparison
     staged = setup.method == "staged"
+    line, p_init = setup.line_pressure, f"{setup.accumulator}.p_init"
     if staged:
-        from .sizing_staged import TornSource, solve_from_starts
+        from .sizing_staged import TornSource, first_start, solve_from_starts
 
         torn = TornSource(model, setup)
-        base_torn = torn.simulate(base, {})  # the torn-out source on the machine's flows: the warm start
-        dt = setup.mesh_dt or float(base.t[1] - base.t[0])
-        check = mesh_check(torn.dae, base_torn, dt, degree=setup.degree, n_points=3)
-        p_init = f"{setup.accumulator}.p_init"
+        base_torn = [torn.simulate(b, {}) for b in bases]  # the torn-out source on the machine's flows
+        dt = setup.mesh_dt or float(bases[0].t[1] - bases[0].t[0])
+        check = mesh_check(torn.dae, base_torn[0], dt, degree=setup.degree, n_points=3)
         saved = {n: model.get(n) for n in [*setup.design, p_init]}
+        check_names = torn.dae.x_names
     else:
-        dt = setup.mesh_dt or (cycle.dt if cycle else 0.01)
-        check = mesh_check(model.dae, base, dt, degree=setup.degree, n_points=3)
-        warm = base
+        dt = setup.mesh_dt or (cycles[0].dt if cycles[0] else 0.01)
+        check = mesh_check(model.dae, bases[0], dt, degree=setup.degree, n_points=3)
+        warms = bases
     front, found = [], []
     try:
+        if staged:
+            start = first_start(model, cycles, setup, torn, bases, base_torn)
         for w in weights:
             if progress:
                 progress(f"  weight {w:g} J/L:")
             if staged:
-                starts = [("initial design", saved, base, base_torn)]
+                starts = [start]
                 if found:  # and the previous weight's optimum
-                    prev = found[-1]
-                    starts.insert(0, ("previous weight's optimum", {**prev[1].params, p_init: prev[1].x0[
-                        setup.line_pressure]}, prev[2], prev[1]))
-                res, col, machine_run, stages, tried = solve_from_starts(model, cycle, setup, w, torn, starts,
-                                                                         _constrain, progress)
+                    _, prev_results, prev_runs, _ = found[-1]
+                    starts.insert(0, ("previous weight's optimum", dict(prev_results[0].params), prev_runs,
+                                      prev_results))
+                results, cols, runs, stages, tried = solve_from_starts(model, cycles, setup, w, torn, starts,
+                                                                       _pose, progress)
                 terms = _loss_terms(torn.dae, setup.loss_owners)
             else:
-                col, terms = _build(model, cycle, setup, w, base, warm)
-                res = col.solve({"max_iter": setup.max_iter})
+                results, cols, terms = _solve_full(model, cycles, setup, w, bases, warms)
+            res = results[0]
             entry = {"weight_J_per_L": w, "ipopt_status": res.status, "success": res.success,
                      "iterations": res.iterations, "params": res.params, "objective_kJ": res.objective,
-                     "loss_J": float(sum(res.energy[t] for t in terms)), "size": col.size}
+                     "loss_J": float(sum(r.energy[t] for r in results for t in terms)), "size": cols[0].size}
             if progress:
                 progress(f"    {res.status} in {res.iterations} IPOPT iterations, "
                          + ", ".join(f"{k} = {v:.4g}" for k, v in res.params.items()))
             if staged:
-                entry["stages"] = stages
-                entry["starts"] = tried
-                entry["converged_stages"] = bool(stages and stages[-1].get("design_change_rel", 1.0)
-                                                 <= setup.outer_tol
-                                                 and stages[-1]["line_collocation_vs_idas_rel"] <= setup.outer_tol)
+                entry.update({"stages": stages, "starts": tried, "converged_stages": bool(
+                    stages and stages[-1].get("design_change_rel", 1.0) <= setup.outer_tol
+                    and stages[-1]["line_collocation_vs_idas_rel"] <= setup.outer_tol)})
             if not res.success:
-                entry["binding"] = _binding(res, col, setup)
+                entry["binding"] = "; ".join(f"{_cycle_name(c)}: {_binding(r, col, setup)}"
+                                             for c, r, col in zip(cycles, results, cols))
                 front.append(entry)
                 continue
-            if staged:
-                sol = machine_run
-                entry.update(_checks(sol, res.deviation(sol, torn.dae.x_names), setup))
-                entry["loss_J_machine_idas"] = float(sum(_energy(sol, t) for t in terms))
+            if staged:  # the whole machine's IDAS runs at the optimum, one per cycle
+                sols = runs
+                per_cycle = [_checks(s, r.deviation(s, check_names), setup) for s, r in zip(sols, results)]
+                entry["loss_J_machine_idas"] = float(sum(_energy(s, t) for s in sols for t in terms))
             else:
-                sol, ver = _verify(col, res, setup)
-                entry.update(ver)
+                sols, per_cycle = [], []
+                for col, r in zip(cols, results):
+                    s, dev = col.resimulate(r)
+                    sols.append(s)
+                    per_cycle.append(_checks(s, dev, setup))
+            for c, r, pc in zip(cycles, results, per_cycle):
+                pc.update({"cycle": _cycle_name(c), "p_lp_start_bar": float(r.x0[line] / 1e5),
+                           "loss_J": float(sum(r.energy[t] for t in terms))})
+            entry.update(_combine(per_cycle))
+            entry["per_cycle"] = per_cycle
             front.append(entry)
-            found.append((entry, res, sol, col))
-            warm = res
+            found.append((entry, results, sols, cols))
+            warms = results
     finally:
         if staged:  # the model the caller gave stays as it was
             for n, v in saved.items():
                 model.set(n, v)
     wall = _time.perf_counter() - wall0
+    names = ", ".join(_cycle_name(c) for c in cycles)
     # the design reported is the one for the middle weight of the front (the others are its trade-off)
     target = weights[len(weights) // 2]
     best = min(found, key=lambda f: abs(f[0]["weight_J_per_L"] - target)) if found else None
@@ -268,7 +297,7 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
         reasons = "; ".join(f"weight {e['weight_J_per_L']:g} J/L: {e['ipopt_status']}; {e.get('binding', '')}"
                             for e in front)
         report = {"ipopt_status": [e["ipopt_status"] for e in front], "binding": reasons, "wall_s": wall,
-                  "mesh_check": check["text"], "pareto": front}
+                  "mesh_check": check["text"], "pareto": front, "method": setup.method}
         if out:
             from ..io.results import write_json
 
@@ -276,11 +305,14 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
         converged = any("Infeasible" in e["ipopt_status"] for e in front)
         what = ("no design in the bounds meets the constraints" if converged else
                 "IPOPT found no optimum (not converged: the problem may be too large or badly started)")
-        raise SizingError(f"{what} on {getattr(cycle, 'name', 'the cycle')}: {reasons}", report)
-    entry, res, sol, col = best
+        raise SizingError(f"{what} on {names}: {reasons}", report)
+    entry, results, sols, cols = best
+    res = results[0]
     acc = setup.accumulator
+    p_base = [b[line] for b in bases]
     report = {
-        "model": model.source, "cycle": getattr(cycle, "source", ""), "feasible": True,
+        "model": model.source, "cycle": ", ".join(str(getattr(c, "source", "")) for c in cycles),
+        "cycles": [_cycle_name(c) for c in cycles], "feasible": True,
         "accumulator_volume_l": res.param(f"{acc}.V0") * 1e3,
         "precharge_bar": res.param(f"{acc}.p0") / 1e5,
         "charge_pump_cm3": next((v * 2 * np.pi * 1e6 for k, v in res.params.items() if k.endswith(".V")
@@ -288,28 +320,27 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
         "design": {k: v for k, v in res.params.items()},
         "objective": res.objective, "objective_unit": "kJ (losses + weight x volume)",
         "weight_J_per_L": entry["weight_J_per_L"], "loss_J": entry["loss_J"],
-        "p_lp_min_bar": entry["p_lp_min_bar"], "p_lp_max_bar": entry["p_lp_max_bar"],
-        "bounds_bar": [setup.p_min / 1e5, setup.p_max / 1e5], "within_bounds": entry["within_bounds"],
-        "collocation_vs_idas_max_rel": entry["collocation_vs_idas_max_rel"],
-        "collocation_vs_idas_worst_state": entry["collocation_vs_idas_worst_state"],
-        "collocation_vs_idas_line_rel": entry["collocation_vs_idas_line_rel"],
-        "ipopt_status": res.status, "iterations": res.iterations, "problem_size": col.size,
+        **{k: entry[k] for k in ("p_lp_min_bar", "p_lp_max_bar", "within_bounds", "collocation_vs_idas_max_rel",
+                                 "collocation_vs_idas_worst_state", "collocation_vs_idas_line_rel",
+                                 "periodicity_error_bar")},
+        "bounds_bar": [setup.p_min / 1e5, setup.p_max / 1e5],
+        "p_lp_start_bar": float(res.x0[line] / 1e5),
+        "per_cycle": entry["per_cycle"],
+        "ipopt_status": res.status, "iterations": res.iterations, "problem_size": cols[0].size,
         "method": setup.method,
         "wall_s": wall, "mesh_check": check["text"], "mesh_ok": check["ok"],
         "initial_design": {k: model.dae.p_values()[model.dae.p_names.index(k)] for k in setup.design},
-        "initial_losses_J": float(sum(_energy(base, t) for t in _loss_terms(model.dae, setup.loss_owners))),
-        "initial_p_lp_bar": [float(base[setup.line_pressure].min() / 1e5),
-                             float(base[setup.line_pressure].max() / 1e5)],
-        "initial_periodicity_error_bar": float((base[setup.line_pressure][-1] - base[setup.line_pressure][0]) / 1e5),
-        "p_lp_start_bar": float(res.x0[setup.line_pressure] / 1e5),
-        "periodicity_error_bar": entry["periodicity_error_bar"],
+        "initial_losses_J": float(sum(_energy(b, t) for b in bases
+                                      for t in _loss_terms(model.dae, setup.loss_owners))),
+        "initial_p_lp_bar": [float(min(p.min() for p in p_base) / 1e5), float(max(p.max() for p in p_base) / 1e5)],
+        "initial_periodicity_error_bar": float(max(((p[-1] - p[0]) / 1e5 for p in p_base), key=abs)),
         "pareto": front,
     }
     if staged:
         report.update({"stages": entry["stages"], "converged_stages": entry["converged_stages"],
                        "loss_J_machine_idas": entry["loss_J_machine_idas"], "torn_source": torn.describe()})
     if out:
-        write_outputs(report, base, sol, res, setup, out)
+        write_outputs(report, bases, sols, results, setup, out)
     return report
 
 
@@ -320,7 +351,8 @@ def _energy(sol, term):
     return 0.0
 
 
-def write_outputs(report, base, sol, res, setup, out):
+def write_outputs(report, bases, sols, results, setup, out):
+    """sizing.json, pareto.png and lp_pressure.png (one panel per cycle) in `out`."""
     from ..io.results import write_json
     from ..plots.sizing import plot_lp_pressure, plot_pareto
 
@@ -328,7 +360,7 @@ def write_outputs(report, base, sol, res, setup, out):
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "sizing.json", report)
     plot_pareto(report["pareto"], out / "pareto.png")
-    plot_lp_pressure(res, sol, base, setup, out / "lp_pressure.png")
+    plot_lp_pressure(results, sols, bases, setup, out / "lp_pressure.png", titles=report["cycles"])
 
 
 def format_report(r: dict) -> str:
@@ -339,15 +371,21 @@ def format_report(r: dict) -> str:
     if r.get("charge_pump_cm3") is not None:
         lines.append(f"  charge pump displacement     {r['charge_pump_cm3']:8.2f} cm3/rev")
     lo, hi = r["initial_p_lp_bar"]
-    lines += [f"  losses counted               {r['loss_J'] / 1e3:8.3f} kJ over the cycle",
+    lines += [f"  losses counted               {r['loss_J'] / 1e3:8.3f} kJ over the "
+              f"{'cycle' if len(r.get('cycles', [])) < 2 else str(len(r['cycles'])) + ' cycles'}",
               f"  low-pressure line (IDAS)     {r['p_lp_min_bar']:.2f} .. {r['p_lp_max_bar']:.2f} bar within "
               f"{r['bounds_bar'][0]:.1f} .. {r['bounds_bar'][1]:.1f} bar: {'yes' if r['within_bounds'] else 'NO'}; "
               f"starts at {r['p_lp_start_bar']:.2f} bar, ends {r['periodicity_error_bar']:+.3f} bar from it",
               f"  initial design               {r['initial_losses_J'] / 1e3:8.3f} kJ, line {lo:.2f} .. {hi:.2f} bar, "
-              f"ends {r['initial_periodicity_error_bar']:+.2f} bar from its start",
+              f"ends {r['initial_periodicity_error_bar']:+.2f} bar from its start"
+              + (" (below 0 bar: the line runs dry; the model has no cavitation, read it as empty)" if lo < 0 else ""),
               f"  collocation vs IDAS          line pressure {100 * r['collocation_vs_idas_line_rel']:.2f} % of its "
               f"range; largest {100 * r['collocation_vs_idas_max_rel']:.2f} % ({r['collocation_vs_idas_worst_state']})",
               "  Pareto front (weight J/L: losses kJ, accumulator L):"]
+    if len(r.get("per_cycle", [])) > 1:  # a joint sizing: what each cycle sees of the one design
+        for c in r["per_cycle"]:
+            lines.insert(-1, f"  on {c['cycle']:<24} line {c['p_lp_min_bar']:.2f} .. {c['p_lp_max_bar']:.2f} bar "
+                             f"(starts at {c['p_lp_start_bar']:.2f}), losses {c['loss_J'] / 1e3:.3f} kJ")
     if r.get("method") == "staged":
         st = r["stages"]
         members = sorted({m.rsplit(".", 1)[0] for c in r["torn_source"] for m in c["members"]})
@@ -364,36 +402,6 @@ def format_report(r: dict) -> str:
 
 
 def size_cycles(model, cycles, out=None, weights=None, progress=print) -> dict:
-    """Size on each cycle; with several, the design is checked by IDAS on every cycle and the largest sized
-    accumulator (with its precharge and charge pump) that keeps every cycle within the bounds is reported."""
+    """`dcsim size` with one or more --cycle: one NLP over all of them (see size)."""
     cycles = list(cycles)
-    if len(cycles) == 1:
-        return size(model, cycles[0], out, weights, progress)
-    reports = []
-    for i, cyc in enumerate(cycles):
-        sub = Path(out) / f"cycle_{i + 1}" if out else None
-        reports.append(size(model, cyc, sub, weights, progress))
-    setup = SizingSetup.from_model(model)
-    checked = []
-    for r in sorted(reports, key=lambda r: -r["accumulator_volume_l"]):
-        for name, value in r["design"].items():
-            model.set(name, value)
-        ok, lows, highs = True, [], []
-        for cyc in cycles:
-            sol = model.simulate(cyc)
-            p = sol[setup.line_pressure]
-            lows.append(float(p.min() / 1e5))
-            highs.append(float(p.max() / 1e5))
-            ok &= bool(p.min() >= setup.p_min * (1 - 1e-3) and p.max() <= setup.p_max * (1 + 1e-3))
-        checked.append({"design": r["design"], "all_cycles_within_bounds": ok, "p_lp_min_bar": min(lows),
-                        "p_lp_max_bar": max(highs)})
-        if ok:
-            combined = {**r, "cycles": [c for c in cycles], "per_cycle": reports, "checked_on_all": checked,
-                        "p_lp_min_bar": min(lows), "p_lp_max_bar": max(highs)}
-            if out:
-                from ..io.results import write_json
-
-                write_json(Path(out) / "sizing.json", combined)
-            return combined
-    raise SizingError("no cycle's optimum keeps the other cycles within the pressure band; size with wider "
-                      "design bounds or a larger weight range", {"checked_on_all": checked})
+    return size(model, cycles if len(cycles) > 1 else cycles[0], out, weights, progress)

@@ -76,13 +76,14 @@ class TornSource:
         return self.model.simulator.run(float(grid[-1]), float(grid[1] - grid[0]), fn, params, False,
                                         x0=self.initial_state(run), t0=float(grid[0]))
 
-    def collocation(self, run, params: dict, warm):
+    def collocation(self, run, params: dict, warm, shared=None):
+        """The torn source's collocation on the recording of `run` (joining `shared`'s NLP if given)."""
         from ..solve.collocation import Collocation
 
         _, grid, refine, fn = self.inputs(run)
         return Collocation(self.dae, grid, fn, params=params, degree=self.setup.degree, free=self.setup.design,
                            refine=refine, x0=self.initial_state(run), warm_start=warm,
-                           simulator=self.model.simulator)
+                           simulator=self.model.simulator, shared=shared)
 
 
 def _window_mean(t, values, grid, h):
@@ -97,57 +98,82 @@ def design_change(setup, old: dict, new: dict) -> float:
     return max(abs(new[n] - old[n]) / (hi - lo) for n, (lo, hi) in setup.design.items())
 
 
-def solve_staged(model, cycle, setup, weight, torn: TornSource, run, warm, constrain, progress=None):
-    """Outer iterations for one weight. `run`: the whole model's IDAS run at the current design; `warm`: the
-    previous collocation result (or the torn source's own IDAS run). Returns (result, collocation, run of the
-    whole model at the result's design or None, history)."""
+def solve_staged(model, cycles, setup, weight, torn: TornSource, runs, warms, pose, progress=None):
+    """Outer iterations for one weight over one or several cycles (one NLP). `runs`: the whole model's IDAS runs
+    at the current design, one per cycle; `warms`: the previous collocation results (or the torn source's own
+    runs). Returns (results, collocations, the whole model's runs at the results' design or None, history)."""
     acc, line = setup.accumulator, setup.line_pressure
     current = {n: model.get(n) for n in setup.design}
     history = []
-    res = col = None
+    results = cols = None
     for k in range(setup.outer_max):
-        col = torn.collocation(run, current, warm)
-        constrain(col, torn.dae, setup, weight)
-        res = col.solve({"max_iter": setup.max_iter})
-        if not res.success:
-            history.append({"iteration": k + 1, "ipopt_status": res.status, "ipopt_iterations": res.iterations})
-            return res, col, None, history
-        for n, v in res.params.items():
+        cols = []
+        for run, warm in zip(runs, warms):
+            cols.append(torn.collocation(run, current, warm, shared=cols[0] if cols else None))
+        pose(cols, torn.dae, setup, weight)
+        first = cols[0].solve({"max_iter": setup.max_iter})
+        results = [first] + [c.result_of(first) for c in cols[1:]]
+        if not first.success:
+            history.append({"iteration": k + 1, "ipopt_status": first.status, "ipopt_iterations": first.iterations})
+            return results, cols, None, history
+        for n, v in first.params.items():
             model.set(n, v)
-        model.set(f"{acc}.p_init", res.x0[line])  # the periodic regime starts where the collocation says
-        new_run = model.simulate(cycle)
-        line_dev = res.deviation(new_run, [line])[line]
-        change = design_change(setup, current, res.params)
-        history.append({"iteration": k + 1, "ipopt_status": res.status, "ipopt_iterations": res.iterations,
-                        "design": dict(res.params), "design_change_rel": change,
+        new_runs = []
+        for cycle, res in zip(cycles, results):
+            model.set(f"{acc}.p_init", res.x0[line])  # the periodic regime starts where the collocation says
+            new_runs.append(model.simulate(cycle))
+        line_dev = max(res.deviation(r, [line])[line] for res, r in zip(results, new_runs))
+        change = design_change(setup, current, first.params)
+        history.append({"iteration": k + 1, "ipopt_status": first.status, "ipopt_iterations": first.iterations,
+                        "design": dict(first.params), "design_change_rel": change,
                         "line_collocation_vs_idas_rel": line_dev,
-                        "p_lp_min_bar": float(new_run[line].min() / 1e5),
-                        "p_lp_max_bar": float(new_run[line].max() / 1e5)})
+                        "p_lp_min_bar": float(min(r[line].min() for r in new_runs) / 1e5),
+                        "p_lp_max_bar": float(max(r[line].max() for r in new_runs) / 1e5)})
         if progress:
-            progress(f"    stage {k + 1}: {res.iterations} IPOPT iterations, design change {100 * change:.2f} %, "
+            progress(f"    stage {k + 1}: {first.iterations} IPOPT iterations, design change {100 * change:.2f} %, "
                      f"line pressure collocation vs machine IDAS {100 * line_dev:.2f} % of its range")
-        current, run, warm = dict(res.params), new_run, res
+        current, runs, warms = dict(first.params), new_runs, results
         if change <= setup.outer_tol and line_dev <= setup.outer_tol:
             break
-    return res, col, run, history
+    return results, cols, runs, history
 
 
-def solve_from_starts(model, cycle, setup, weight, torn: TornSource, starts, constrain, progress=None):
-    """The staged problem for one weight from several starts (label, {parameter: SI value} incl. the
-    accumulator's p_init, the machine's run at that design, warm start); the problem is not convex in the charge
-    pump size, so the best successful optimum is kept. Returns (result, collocation, machine run, stages,
-    [what each start gave])."""
+def solve_from_starts(model, cycles, setup, weight, torn: TornSource, starts, pose, progress=None):
+    """The staged problem for one weight from several starts (label, {design parameter: SI value}, the whole
+    model's runs at that design, warm starts); the problem is not convex, so the best successful optimum is
+    kept. Returns (results, collocations, machine runs, stages, [what each start gave])."""
     best, tried = None, []
-    for label, values, run, warm in starts:
+    for label, values, runs, warms in starts:
         for n, v in values.items():
             model.set(n, v)
         if progress:
             progress(f"    from the {label}:")
-        res, col, machine_run, stages = solve_staged(model, cycle, setup, weight, torn, run, warm, constrain,
-                                                     progress)
+        results, cols, machine_runs, stages = solve_staged(model, cycles, setup, weight, torn, runs, warms, pose,
+                                                           progress)
+        res = results[0]
         tried.append({"start": label, "ipopt_status": res.status, "objective_kJ": res.objective,
-                      "design": dict(res.params), "machine_runs": sum(1 for s in stages if "design" in s),
+                      "design": dict(res.params), "machine_runs": len(cycles) * sum(1 for s in stages
+                                                                                    if "design" in s),
                       "ipopt_iterations": sum(s["ipopt_iterations"] for s in stages)})
-        if best is None or (res.success and (not best[0].success or res.objective < best[0].objective)):
-            best = (res, col, machine_run, stages)
+        if best is None or (res.success and (not best[0][0].success or res.objective < best[0][0].objective)):
+            best = (results, cols, machine_runs, stages)
     return (*best, tried)
+
+
+def first_start(model, cycles, setup, torn: TornSource, bases, base_torn):
+    """Where the outer iterations start: the initial design when its line stays in the band on every cycle;
+    otherwise the largest accumulator of the bounds (other design variables as given). A line that runs dry
+    (an empty accumulator) starves the drives, and flows recorded then are not what the drives need."""
+    values = {n: model.get(n) for n in setup.design}
+    line = setup.line_pressure
+    inside = all(b[line].min() >= setup.p_min * (1 - 1e-3) and b[line].max() <= setup.p_max * (1 + 1e-3)
+                 for b in bases)
+    V0 = f"{setup.accumulator}.V0"
+    if inside or V0 not in setup.design:
+        return "initial design", values, bases, base_torn
+    values[V0] = setup.design[V0][1]
+    for n, v in values.items():
+        model.set(n, v)
+    runs = [model.simulate(c) for c in cycles]
+    return (f"largest accumulator ({values[V0] * 1e3:g} L; the initial design's line leaves the band)", values,
+            runs, [torn.simulate(r, {}) for r in runs])

@@ -23,22 +23,28 @@ def plot_pareto(front, path=None):
     return finish(fig, path)
 
 
-def plot_lp_pressure(res, sol, base, setup, path=None):
+def plot_lp_pressure(res, sol, base, setup, path=None, titles=None):
+    """The line pressure of the initial design, of the optimum by collocation and of its IDAS run; res, sol and
+    base may be lists (one panel per cycle of a joint sizing)."""
+    res, sol, base = ([x] if not isinstance(x, (list, tuple)) else list(x) for x in (res, sol, base))
     name = setup.line_pressure
-    fig, ax = plt.subplots(figsize=(8, 4))
-    ax.plot(base.t, base[name] / 1e5, color="0.6", lw=1, label="initial design (IDAS)")
-    ax.plot(res.t, res[name] / 1e5, lw=2, label="optimum, collocation" + (
-        " (torn-out source)" if getattr(setup, "method", "full") == "staged" else ""))
     staged = getattr(setup, "method", "full") == "staged"
-    ax.plot(sol.t, sol[name] / 1e5, "--", lw=1.5,
-            label="optimum, IDAS run of the whole machine" if staged else "optimum, IDAS re-simulation")
-    for p, label in ((setup.p_min, "p_min"), (setup.p_max, "p_max")):
-        ax.axhline(p / 1e5, color="r", ls=":", lw=1)
-        ax.text(base.t[0], p / 1e5, f" {label}", color="r", va="bottom", fontsize=8)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"{name} [bar]")
-    ax.set_title("Low-pressure line: collocation against IDAS")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    fig, axes = plt.subplots(len(res), 1, figsize=(8, 3.6 * len(res)), squeeze=False)
+    for k, (r, s, b, ax) in enumerate(zip(res, sol, base, axes[:, 0])):
+        ax.plot(b.t, b[name] / 1e5, color="0.6", lw=1, label="initial design (IDAS)")
+        ax.plot(r.t, r[name] / 1e5, lw=2, label="optimum, collocation" + (" (torn-out source)" if staged else ""))
+        ax.plot(s.t, s[name] / 1e5, "--", lw=1.5,
+                label="optimum, IDAS run of the whole machine" if staged else "optimum, IDAS re-simulation")
+        for p, label in ((setup.p_min, "p_min"), (setup.p_max, "p_max")):
+            ax.axhline(p / 1e5, color="r", ls=":", lw=1)
+            ax.text(b.t[0], p / 1e5, f" {label}", color="r", va="bottom", fontsize=8)
+        ax.set_ylabel(f"{name} [bar]")
+        title = "Low-pressure line: collocation against IDAS"
+        if titles and len(res) > 1:
+            title += f" - {titles[k]}"
+        ax.set_title(title)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
     return finish(fig, path)

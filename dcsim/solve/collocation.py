@@ -228,11 +228,13 @@ class Collocation:
                t_grid[0]), or "free" (every initial state a decision variable)
     warm_start "simulate" (default: an IDAS run with the initial parameter values seeds every variable), a
                Solution / CollocationResult, or None (constant guess: x0 and consistent algebraics at t0)
+    shared     another Collocation whose Opti and free parameters this one joins: one NLP over several cycles
+               (or models) with the same design variables; solve the first, read the others with result_of()
     """
 
     def __init__(self, dae: DAE, t_grid, inputs_fn=None, params: dict | None = None, degree: int = 3, *,
                  free=None, refine: int = 1, x0=None, warm_start="simulate", parallelization: str = "serial",
-                 simulator=None):
+                 simulator=None, shared: "Collocation | None" = None):
         self.dae = dae
         self.tab = radau_tableau(degree)
         self.d = degree
@@ -271,13 +273,24 @@ class Collocation:
         self.params_in = dict(params or {})
         self.p_num = dae.p_values(self.params_in)
         self.p_num[-1] = 0.0  # absolute time is passed; t_offset stays 0
-        self.opti = opti = cs.Opti()
+        self.opti = opti = shared.opti if shared is not None else cs.Opti()
+        self._primary = shared._primary if shared is not None else self
+        self._joined: list[Collocation] = []  # on the primary: the transcriptions sharing its NLP
+        if shared is not None:
+            self._primary._joined.append(self)
         self.free = self._free_spec(free)
         self._free_vars = {}
         self._free_init = {}
         p_list = [cs.MX(float(v)) for v in self.p_num]
         for name, (lo, hi, nom) in self.free.items():
             i = dae.p_names.index(name)
+            if shared is not None:  # the same decision variable as in the first transcription
+                if name not in shared._free_vars:
+                    raise ModelError(f"shared collocation: free parameter '{name}' is not free in the first one")
+                self._free_vars[name] = shared._free_vars[name]
+                self._free_init[name] = shared._free_init[name]
+                p_list[i] = shared._free_vars[name][1]
+                continue
             s = opti.variable()
             if lo is not None:
                 expr = lo + (hi - lo) * s
@@ -716,7 +729,8 @@ class Collocation:
             if self.nz:
                 opti.subject_to(cs.DM(self.row_scale) * alg0 == 0)
                 opti.set_initial(self.Z0, self._guess[2][:, 0])
-        if self._objective is None:
+        if self._objective is None and self._primary is self and not any(c._objective is not None
+                                                                          for c in self._joined):
             opti.minimize(0)
         self._finalised = True
 
@@ -724,7 +738,11 @@ class Collocation:
               **plugin_options) -> CollocationResult:
         """Solve with IPOPT. ipopt_options override DEFAULT_IPOPT; a failed solve returns the last iterate with
         success False (or raises RuntimeError when raise_on_fail)."""
+        if self._primary is not self:
+            raise RuntimeError("solve the first of the shared collocations; read this one with result_of()")
         self._finalise()
+        for joined in self._joined:
+            joined._finalise()
         opti = self.opti
         opts = {**DEFAULT_IPOPT, **(ipopt_options or {})}
         opti.solver("ipopt", {"expand": expand, "print_time": False, "error_on_fail": False, **plugin_options},
@@ -790,6 +808,11 @@ class Collocation:
                                  {"iter_count": stats.get("iter_count"), "return_status": status,
                                   "t_wall_functions": float(sum(v for k, v in stats.items()
                                                                 if k.startswith("t_wall_nlp")))}, value)
+
+    def result_of(self, solved: CollocationResult) -> CollocationResult:
+        """This transcription's part of the solution of the shared NLP that `solved` (the first one) came from."""
+        self._finalise()
+        return self._result(solved._value, solved.stats, solved.status, solved.success, solved.wall_s)
 
     @property
     def size(self) -> dict:
