@@ -131,3 +131,13 @@ def test_joint_sizing_on_two_cycles_keeps_the_band_on_both(tmp_path):
         model.set(name, value)
     dig = model.simulate("cycles/dig_dump.yaml")["acc.p"]
     assert dig.min() < 16e5 or dig.max() > 29e5
+
+
+def test_a_staged_source_that_is_not_in_the_model_names_the_file_and_key():
+    model = load_model("models/sizing_rig.yaml")
+    model.data["sizing"].update({"method": "staged", "source": ["acc", "cpp"]})
+    with pytest.raises(Exception, match=r"sizing_rig.yaml: sizing.source .*no component 'cpp'.*did you mean 'cp'"):
+        size(model, None, None, weights=[100.0], progress=None)
+    model.data["sizing"].update({"method": "stagd", "source": None})
+    with pytest.raises(Exception, match=r"sizing.method: 'stagd' is not one of \['full', 'staged'\]"):
+        size(model, None, None, weights=[100.0], progress=None)

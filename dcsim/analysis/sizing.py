@@ -11,7 +11,11 @@ typical working cycles". The assembled DAE that IDAS integrates is transcribed b
                p_LP(T) = p_LP(0)                             periodic: the thousandth cycle looks the same
 
 A sweep over w gives the Pareto front of losses against accumulator size. Every optimum is re-simulated with
-IDAS; the constraints are checked there and the largest collocation-IDAS difference is reported.
+IDAS; the constraints are checked there and the largest collocation-IDAS difference is reported. Several cycles
+make one NLP (one transcription per cycle sharing the design variables, the losses summed).
+
+method: full collocates the whole DAE; staged tears the low-pressure source out of the machine, sizes it on the
+flows the machine draws (recorded by IDAS) and iterates with IDAS runs of the whole machine (sizing_staged.py).
 
 The model says what to size in a `sizing:` section (defaults in SIZING_DEFAULTS):
 
@@ -23,6 +27,7 @@ The model says what to size in a `sizing:` section (defaults in SIZING_DEFAULTS)
       p_max: 28 bar
       weights: [0, 200, 1000]         # J per litre of accumulator volume
       mesh_dt: 20 ms
+      method: full                    # or staged (source, line_port, outer_max, outer_tol)
 """
 from __future__ import annotations
 

@@ -25,7 +25,11 @@ class TornSource:
 
         members = setup.source
         model.dae  # noqa: B018 - build the whole model so that its ports exist
-        self.cuts = cuts(model.system, members, [setup.line_port])
+        try:
+            self.cuts = cuts(model.system, members, [setup.line_port])
+        except ModelError as exc:
+            raise ModelError(f"{model.source}: sizing.source {members} / sizing.line_port '{setup.line_port}': "
+                             f"{exc}") from None
         if not any(c.imposed == "through" for c in self.cuts):
             raise ModelError(f"{model.source}: sizing.line_port: '{setup.line_port}' meets no other component")
         self.model = Model(subsystem(model.system, members, self.cuts, name=f"{model.name}_lp_source"),
