@@ -125,8 +125,16 @@ def cmd_fit(args) -> int:
     out = Path(args.out)
     plot = Path(args.plot) if args.plot else out.with_suffix(".png")
     kwargs = {}
+    if args.orders and args.kind != "pump":
+        raise ValueError("--orders applies to 'dcsim fit pump' only")
+    if args.p_open is not None and args.kind != "check-valve":
+        raise ValueError("--p-open applies to 'dcsim fit check-valve' only")
     if args.kind == "pump" and args.orders:
         kwargs["orders"] = tuple(int(v) for v in args.orders.split(","))
+    if args.kind == "check-valve" and args.p_open is not None:
+        from .io.units import to_si
+
+        kwargs["p_open"] = to_si(args.p_open, "Pa")  # fixed, e.g. the spring setting of the data sheet
     report = fn(args.data, out, plot, **kwargs)
     print(fitting.format_report(report))
     print(f"wrote {out} and {plot}")
@@ -164,6 +172,8 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--out", required=True, help="fitted parameters YAML to write")
     f.add_argument("--plot", help="plot of data against fit (default: next to --out)")
     f.add_argument("--orders", help="pump only: polynomial orders q,r,s of displacement, speed, pressure")
+    f.add_argument("--p-open", help="check valve only: fix the cracking pressure (e.g. '1.5 bar') instead of "
+                   "fitting it")
     f.set_defaults(func=cmd_fit)
     for extra in _extra_commands():
         extra(sub)

@@ -87,6 +87,15 @@ def test_value_with_wrong_unit_dimension(tmp_path):
         load_model(path)
 
 
+def test_torque_written_as_Nm_is_newton_metre_not_nanometre():
+    from dcsim.io.units import to_si
+
+    assert to_si("2 Nm", "N*m") == pytest.approx(2.0)
+    assert to_si("1.5 kNm", "N*m") == pytest.approx(1500.0)
+    assert to_si("3 N*m", "N*m") == pytest.approx(3.0)
+    assert to_si("5 nm", "m") == pytest.approx(5e-9)  # the lower-case nanometre is untouched
+
+
 def test_missing_parameter_and_missing_port(tmp_path):
     with pytest.raises(ModelError, match=r"missing parameter 'V' \[m3\]"):
         load_model(_write(tmp_path, "components:\n  v: {type: Volume, beta: 1e9 Pa}\n"))

@@ -153,3 +153,18 @@ def test_fit_file_reports_too_few_points_with_the_file_name(curve, tmp_path):
     report = fit_check_valve_file(path, tmp_path / "ok.yaml", plot_png=tmp_path / "ok.png")
     assert report["R2"]["dp_normal"] > 0.999999 and (tmp_path / "ok.png").stat().st_size > 10_000
     assert "few.csv" in (tmp_path / "ok.yaml").read_text().splitlines()[0]
+
+
+def test_cli_fixes_the_opening_pressure_with_p_open(tmp_path):
+    import yaml
+
+    from dcsim.cli import main
+
+    assert main(["fit", "check-valve", "data/check_valve_NG10.csv", "--out", str(tmp_path / "cv.yaml"),
+                 "--p-open", "1.2 bar"]) == 0
+    fixed = yaml.safe_load((tmp_path / "cv.yaml").read_text())
+    assert fixed["p_open"] == ["1.2 bar", "1.2 bar"]
+    assert main(["fit", "check-valve", "data/check_valve_NG10.csv", "--out", str(tmp_path / "free.yaml")]) == 0
+    free = yaml.safe_load((tmp_path / "free.yaml").read_text())
+    assert free["p_open"] != fixed["p_open"]  # fitted: near the data's 1.5 bar, not the imposed 1.2 bar
+    assert main(["fit", "pump", "data/pump_map_10cc.csv", "--out", str(tmp_path / "p.yaml"), "--p-open", "1 bar"]) == 2

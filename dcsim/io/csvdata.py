@@ -43,10 +43,6 @@ def convert(values, unit: str, to_unit: str):
     return np.asarray(values, dtype=float) * scale + offset
 
 
-def _unit_hint(unit: str) -> str:
-    return " (pint reads 'Nm' as nanometre: write 'N*m')" if unit.replace(" ", "") == "Nm" else ""
-
-
 def read_table(path: Path, example_header: str):
     """The raw table of a measurement CSV: (comment lines, [(name, unit)], [names], [(line number, cells)]).
 
@@ -108,8 +104,7 @@ def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = N
         unit = header[col][1]
         label = f"column '{name} [{unit}]'"
         if not same_dimension(unit, si_unit):
-            raise DataError(f"{path}: {label} has a unit that is unknown or not convertible to {si_unit}"
-                            + _unit_hint(unit))
+            raise DataError(f"{path}: {label} has a unit that is unknown or not convertible to {si_unit}")
         values = column_values(path, label, body, col)
         bad = np.flatnonzero(np.isnan(values))
         if bad.size:

@@ -46,6 +46,8 @@ def _normalise(unit: str) -> str:
     u = unit.strip()
     if u in ("", "1", "-"):
         return "dimensionless"
+    # 'Nm' / 'kNm' as engineers write torque (pint alone would read 'Nm' as nanometre)
+    u = re.sub(r"(?<![A-Za-z])(k?)Nm(?![A-Za-z])", r"\1N*m", u)
     return re.sub(r"([a-zA-Z])(\d)", r"\1**\2", u)
 
 
