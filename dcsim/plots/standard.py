@@ -51,7 +51,8 @@ def _label(names):
 
 
 def plot_group(sol, names, path=None, title="", quantity="", merge=True, max_series=MAX_SERIES):
-    """One axis of variables sharing a unit, in display units; None when there is nothing to draw."""
+    """Variables sharing a unit, in display units; None when there is nothing to draw. More than max_series
+    curves are split over stacked panels (in name order, so a drive's curves stay together): all are drawn."""
     if not names:
         return None
     series, unit = [], None
@@ -60,19 +61,26 @@ def plot_group(sol, names, path=None, title="", quantity="", merge=True, max_ser
         series.append((n, np.asarray(v, dtype=float)))
     if merge:
         series = merge_repeats(series)
+    n_panels = -(-len(series) // max_series)
+    if n_panels > 1:
+        series = sorted(series, key=lambda s: s[0].lstrip("-"))
+    per_panel = -(-len(series) // n_panels)
     outside = len(series) > 5  # a long legend goes to the right of the axis, not over the curves
-    fig, ax = plt.subplots(figsize=(11.5 if outside else 9, 4.2))
+    fig, axes = plt.subplots(n_panels, 1, figsize=(11.5 if outside else 9, 4.2 if n_panels == 1 else 3.4 * n_panels),
+                             squeeze=False, sharex=True)
     styles = ["-", "--", ":", "-."]
-    for j, (label, v) in enumerate(series[:max_series]):
-        ax.plot(sol.t, v, styles[(j // 10) % len(styles)], label=label)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel(f"{quantity} [{unit}]".strip())
-    ax.set_title(title + (f" (first {max_series} of {len(series)})" if len(series) > max_series else ""))
-    ax.grid(True, alpha=0.3)
-    if outside:
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
-    else:
-        ax.legend(fontsize=8, loc="best")
+    for k, ax in enumerate(axes[:, 0]):
+        chunk = series[k * per_panel:(k + 1) * per_panel]
+        for j, (label, v) in enumerate(chunk):
+            ax.plot(sol.t, v, styles[(j // 10) % len(styles)], label=label)
+        ax.set_ylabel(f"{quantity} [{unit}]".strip())
+        ax.grid(True, alpha=0.3)
+        if outside:
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+        else:
+            ax.legend(fontsize=8, loc="best")
+    axes[0, 0].set_title(title + (f" ({len(series)} curves on {n_panels} panels)" if n_panels > 1 else ""))
+    axes[-1, 0].set_xlabel("time [s]")
     fig.tight_layout()
     return finish(fig, path, dpi=100)
 
