@@ -11,7 +11,7 @@ from __future__ import annotations
 import html
 
 from .core.assembly import assemble
-from .core.component import Component, ModelError
+from .core.component import Component, ModelError, nearest
 from .cycles.cycle import Cycle
 from .io.model_yaml import YamlError, build_system, mark_design, merged_model_dict
 from .io.units import to_si
@@ -105,7 +105,12 @@ class Model:
             if param in comp.structural:
                 self._dae = None  # a value frozen at build time (a loss-map temperature): rebuild
         elif param in comp.options:
+            decl = comp.options[param]
+            if decl.choices and value not in decl.choices:
+                raise ModelError(f"{comp.describe()}: option '{param}' = {value!r} is not one of "
+                                 f"{list(decl.choices)}{nearest(str(value), map(str, decl.choices))}")
             comp.option_values[param] = value
+            self._overrides[key] = value  # remembered like a parameter (sweep workers replay them)
             self._dae = None  # an option changes the equations
         else:
             comp.set(param, value)  # raises with the nearest valid name

@@ -342,8 +342,16 @@ class _Runner:
 
         if spec.get("cwd"):
             os.chdir(spec["cwd"])
-        self.model = model if model is not None else Model.load(spec["model"], spec.get("overrides"),
-                                                               system=spec.get("system"))
+        if model is None:
+            # fluid.* changes the YAML's fluid defaults at load; everything else (parameters and options, nested
+            # paths too) is set as Model.set set it in the caller's model
+            over = spec.get("overrides") or {}
+            model = Model.load(spec["model"], {k: v for k, v in over.items() if k.startswith("fluid.")},
+                               system=spec.get("system"))
+            for key, value in over.items():
+                if not key.startswith("fluid."):
+                    model.set(key, value)
+        self.model = model
         self.cycle = self.model.resolve_cycle(spec.get("cycle"))
         self.keys = dict(spec["keys"])  # column -> names set together
         self.sim_kw = spec.get("simulate_kw") or {}

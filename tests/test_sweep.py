@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import dcsim
+from dcsim.core.component import ModelError
 
 RIG = "models/test_rig_dc.yaml"
 CYCLE = "cycles/test_rig_sine.yaml"
@@ -132,3 +133,20 @@ def test_a_script_without_main_guard_can_sweep(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("script body ran") == 1  # not again in the two workers
     assert "errors [None, None]" in done.stdout
+
+
+def test_options_set_on_the_model_reach_the_worker_processes():
+    model = dcsim.load_model(RIG)
+    model.set("pump.displacement", "first_order")  # an option: it changes the equations, not a parameter value
+    rows = dcsim.sweep(model, CYCLE, {"load.m": ["800 kg", "1500 kg"]}, processes=2, progress=False, t_end=T_END)
+    ideal = dcsim.load_model(RIG)
+    for row in rows:
+        assert row["error"] is None, row["error"]
+        model.set("load.m", row["load.m"])
+        ideal.set("load.m", row["load.m"])
+        with_lag = model.simulate(CYCLE, t_end=T_END).ledger()["in_total"]
+        without = ideal.simulate(CYCLE, t_end=T_END).ledger()["in_total"]
+        assert row["E_in_J"] == pytest.approx(with_lag, rel=1e-9)
+        assert abs(with_lag - without) > 1e-6 * abs(without)  # the option does change the run
+    with pytest.raises(ModelError, match=r"option 'displacement' = 'first_ordr' is not one of .*did you mean"):
+        model.set("pump.displacement", "first_ordr")
