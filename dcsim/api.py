@@ -135,8 +135,11 @@ class Model:
                 setattr(opts, k, v)
         return opts
 
-    def simulate(self, cycle=None, t_end=None, dt=None, steady_start=None, progress=None, **solver_kw):
-        """Run the model on a cycle (path, Cycle or None for the model's default). Returns a Solution."""
+    def simulate(self, cycle=None, t_end=None, dt=None, steady_start=None, progress=None, x0=None, **solver_kw):
+        """Run the model on a cycle (path, Cycle or None for the model's default). Returns a Solution.
+
+        x0: {state: SI value} replacing start values; with a steady start they are where its search begins
+        (the equilibrium of a neighbouring design is a better start than the start values)."""
         cycle = self.resolve_cycle(cycle)
         dae = self.dae
         if cycle is not None and self.machine is not None:
@@ -147,7 +150,7 @@ class Model:
         steady = self.run_settings.get("steady_start", True) if steady_start is None else steady_start
         params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
         sol = self.simulator.run(t_end, dt, inputs, params, bool(steady), self.solver_options(**solver_kw),
-                                 progress=progress)
+                                 x0=x0, progress=progress)
         sol.cycle = cycle
         sol.model = self
         return sol

@@ -34,7 +34,7 @@ components:
   rv_a: {type: ReliefValve, p_set: 350 bar}
   rv_b: {type: ReliefValve, p_set: 350 bar}
   tank: {type: Tank}
-  cp: {type: ChargePump, V: 4 cm3/rev, losses: constant, Q_S: 0.3 L/min, M_S: 0.8 N*m}
+  cp: {type: ChargePump, V: 4 cm3/rev, V_ref: 4 cm3/rev, losses: constant, Q_S: 0.3 L/min, M_S: 0.8 N*m}
   rv_lp: {type: ReliefValve, p_set: 25 bar, G: 10 L/min/bar, width: 0.3 bar}   # 6 L/min: 0.6 bar override
   acc: {type: Accumulator, V0: 2 L, p0: 12 bar, kappa: 1.4, p_init: 25.5 bar}
   load: {type: Mass, m: 1000 kg, x0: 100 mm}
@@ -60,8 +60,9 @@ connections:
 design:                       # low-pressure source sizing (the paper: optimise it for the working cycle)
   acc.V0: [0.5 L, 10 L]
   acc.p0: [5 bar, 25 bar]
-  cp.V: [1 cm3/rev, 10 cm3/rev]
+  cp.V: [0.5 cm3/rev, 10 cm3/rev]
 sizing:                       # dcsim size: what the design variables above must achieve
+  method: staged               # friction and end stops make the whole-DAE collocation hard: size the torn-out source
   line_pressure: acc.p         # the low-pressure line's pressure (state of the accumulator)
   accumulator: acc
   losses: [cp, rv_lp]          # the objective: energy lost in the charge pump and the low-pressure relief

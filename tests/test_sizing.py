@@ -141,3 +141,40 @@ def test_a_staged_source_that_is_not_in_the_model_names_the_file_and_key():
     model.data["sizing"].update({"method": "stagd", "source": None})
     with pytest.raises(Exception, match=r"sizing.method: 'stagd' is not one of \['full', 'staged'\]"):
         size(model, None, None, weights=[100.0], progress=None)
+
+
+def test_a_machine_run_that_fails_at_the_new_design_is_reported_not_hidden(tmp_path, monkeypatch):
+    from dcsim.api import Model
+    from dcsim.solve.simulate import SimulationError
+
+    model = load_model("models/sizing_rig.yaml")
+    model.data["sizing"]["method"] = "staged"
+    real = Model.simulate
+    calls = []
+
+    def failing_after_the_first(self, *a, **kw):  # the initial design runs; every design after it fails
+        calls.append(1)
+        if len(calls) > 1:
+            raise SimulationError("IDAS failed after t = 1.5 s: test")
+        return real(self, *a, **kw)
+
+    monkeypatch.setattr(Model, "simulate", failing_after_the_first)
+    with pytest.raises(SizingError, match=r"whole machine could not be simulated.*IDAS failed after t = 1.5 s"):
+        size(model, None, tmp_path, weights=[100.0], progress=None)
+    import json
+
+    written = json.loads((tmp_path / "sizing.json").read_text())
+    assert written["feasible"] is False
+    assert written["pareto"][0]["stages"][-1]["machine_run_failed"].endswith("IDAS failed after t = 1.5 s: test")
+
+
+def test_the_full_fig1_rig_is_sized_staged_and_stops_spilling_over_the_relief(tmp_path):
+    # the four-quadrant rig (friction, end stops, lines, shut-off valves): its 4 cm3/rev charge pump blows most of
+    # its flow over the low-pressure relief; the sized source feeds what the circuit takes
+    model = load_model("models/test_rig_4q.yaml")
+    report = size(model, None, tmp_path, weights=[100.0], progress=None)
+    assert report["method"] == "staged" and report["converged_stages"]
+    assert report["within_bounds"] and abs(report["periodicity_error_bar"]) < 0.05
+    assert report["initial_p_lp_bar"][1] > 24.5  # the initial design's line rides on the relief
+    assert report["loss_J_machine_idas"] < 0.2 * report["initial_losses_J"]
+    assert report["charge_pump_cm3"] < 4.0

@@ -266,9 +266,14 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
                 entry.update({"stages": stages, "starts": tried, "converged_stages": bool(
                     stages and stages[-1].get("design_change_rel", 1.0) <= setup.outer_tol
                     and stages[-1]["line_collocation_vs_idas_rel"] <= setup.outer_tol)})
+            failed_run = staged and res.success and runs is None
+            if failed_run:  # the collocation found a design, but the whole machine could not be run there
+                entry["success"] = False
+                entry["binding"] = stages[-1]["machine_run_failed"]
             if not res.success:
                 entry["binding"] = "; ".join(f"{_cycle_name(c)}: {_binding(r, col, setup)}"
                                              for c, r, col in zip(cycles, results, cols))
+            if not entry["success"]:
                 front.append(entry)
                 continue
             if staged:  # the whole machine's IDAS runs at the optimum, one per cycle
@@ -308,7 +313,9 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
 
             write_json(Path(out) / "sizing.json", {**report, "feasible": False})
         converged = any("Infeasible" in e["ipopt_status"] for e in front)
+        machine = any(s.get("machine_run_failed") for e in front for s in e.get("stages", []))
         what = ("no design in the bounds meets the constraints" if converged else
+                "the whole machine could not be simulated at the designs found" if machine else
                 "IPOPT found no optimum (not converged: the problem may be too large or badly started)")
         raise SizingError(f"{what} on {names}: {reasons}", report)
     entry, results, sols, cols = best

@@ -15,6 +15,11 @@ import numpy as np
 
 from ..core.component import ModelError
 from ..core.tearing import cuts, record, subsystem
+from ..solve.simulate import SimulationError
+
+
+def _name(cycle) -> str:
+    return str(getattr(cycle, "name", None) or "the model's cycle")
 
 
 class TornSource:
@@ -123,9 +128,20 @@ def solve_staged(model, cycles, setup, weight, torn: TornSource, runs, warms, po
         for n, v in first.params.items():
             model.set(n, v)
         new_runs = []
-        for cycle, res in zip(cycles, results):
-            model.set(f"{acc}.p_init", res.x0[line])  # the periodic regime starts where the collocation says
-            new_runs.append(model.simulate(cycle))
+        try:
+            for cycle, res, run in zip(cycles, results, runs):
+                model.set(f"{acc}.p_init", res.x0[line])  # the periodic regime starts where the collocation says
+                # the steady start searches from the previous run's equilibrium, the line at its new pressure
+                start = {n: float(run[n][0]) for n in model.dae.x_names}
+                start[line] = res.x0[line]
+                new_runs.append(model.simulate(cycle, x0=start))
+        except SimulationError as exc:
+            history.append({"iteration": k + 1, "ipopt_status": first.status, "ipopt_iterations": first.iterations,
+                            "design": dict(first.params),
+                            "machine_run_failed": f"{_name(cycle)}: {exc}"})
+            if progress:
+                progress(f"    stage {k + 1}: the whole machine's IDAS run at this design failed: {exc}")
+            return results, cols, None, history
         line_dev = max(res.deviation(r, [line])[line] for res, r in zip(results, new_runs))
         change = design_change(setup, current, first.params)
         history.append({"iteration": k + 1, "ipopt_status": first.status, "ipopt_iterations": first.iterations,
@@ -146,7 +162,7 @@ def solve_from_starts(model, cycles, setup, weight, torn: TornSource, starts, po
     """The staged problem for one weight from several starts (label, {design parameter: SI value}, the whole
     model's runs at that design, warm starts); the problem is not convex, so the best successful optimum is
     kept. Returns (results, collocations, machine runs, stages, [what each start gave])."""
-    best, tried = None, []
+    best, best_ok, tried = None, False, []
     for label, values, runs, warms in starts:
         for n, v in values.items():
             model.set(n, v)
@@ -155,12 +171,13 @@ def solve_from_starts(model, cycles, setup, weight, torn: TornSource, starts, po
         results, cols, machine_runs, stages = solve_staged(model, cycles, setup, weight, torn, runs, warms, pose,
                                                            progress)
         res = results[0]
-        tried.append({"start": label, "ipopt_status": res.status, "objective_kJ": res.objective,
+        ok = res.success and machine_runs is not None
+        tried.append({"start": label, "ipopt_status": res.status, "objective_kJ": res.objective, "verified": ok,
                       "design": dict(res.params), "machine_runs": len(cycles) * sum(1 for s in stages
                                                                                     if "design" in s),
                       "ipopt_iterations": sum(s["ipopt_iterations"] for s in stages)})
-        if best is None or (res.success and (not best[0][0].success or res.objective < best[0][0].objective)):
-            best = (results, cols, machine_runs, stages)
+        if best is None or (ok and (not best_ok or res.objective < best[0][0].objective)):
+            best, best_ok = (results, cols, machine_runs, stages), ok
     return (*best, tried)
 
 
@@ -175,9 +192,16 @@ def first_start(model, cycles, setup, torn: TornSource, bases, base_torn):
     V0 = f"{setup.accumulator}.V0"
     if inside or V0 not in setup.design:
         return "initial design", values, bases, base_torn
+    initial = dict(values)
     values[V0] = setup.design[V0][1]
     for n, v in values.items():
         model.set(n, v)
-    runs = [model.simulate(c) for c in cycles]
-    return (f"largest accumulator ({values[V0] * 1e3:g} L; the initial design's line leaves the band)", values,
-            runs, [torn.simulate(r, {}) for r in runs])
+    try:
+        runs = [model.simulate(c) for c in cycles]
+        return (f"largest accumulator ({values[V0] * 1e3:g} L; the initial design's line leaves the band)",
+                values, runs, [torn.simulate(r, {}) for r in runs])
+    except SimulationError as exc:  # then the initial design's flows are all there is
+        for n, v in initial.items():
+            model.set(n, v)
+        return (f"initial design (the largest accumulator could not be simulated: {exc})", initial, bases,
+                base_torn)
