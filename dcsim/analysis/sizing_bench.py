@@ -8,7 +8,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def bench_sizing(models=("models/sizing_rig.yaml", "models/excavator.yaml")) -> list[dict]:
+def bench_sizing(models=("models/sizing_rig.yaml", "models/test_rig_4q.yaml", "models/excavator.yaml")) -> list[dict]:
     from ..api import load_model
     from .sizing import SizingError, size
 
