@@ -38,6 +38,18 @@ def plot_lp_pressure(res, sol, base, setup, path=None, titles=None):
         for p, label in ((setup.p_min, "p_min"), (setup.p_max, "p_max")):
             ax.axhline(p / 1e5, color="r", ls=":", lw=1)
             ax.text(b.t[0], p / 1e5, f" {label}", color="r", va="bottom", fontsize=8)
+        # the axis shows the band, the optimum and the initial design unless that runs far off (a line run dry)
+        b_lo, b_hi = float(b[name].min()) / 1e5, float(b[name].max()) / 1e5
+        span = (setup.p_max - setup.p_min) / 1e5
+        lo = min(setup.p_min, float(r[name].min()), float(s[name].min())) / 1e5
+        hi = max(setup.p_max, float(r[name].max()), float(s[name].max())) / 1e5
+        lo = min(lo, b_lo) if b_lo > lo - span else lo
+        hi = max(hi, b_hi) if b_hi < hi + span else hi
+        pad = 0.08 * (hi - lo)
+        ax.set_ylim(lo - pad, hi + pad)
+        if b_lo < lo - pad or b_hi > hi + pad:
+            ax.text(0.99, 0.02, f"initial design off the axis: {b_lo:.1f} .. {b_hi:.1f} bar", transform=ax.transAxes,
+                    ha="right", va="bottom", fontsize=8, color="0.4")
         ax.set_ylabel(f"{name} [bar]")
         title = "Low-pressure line: collocation against IDAS"
         if titles and len(res) > 1:
