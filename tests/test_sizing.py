@@ -178,3 +178,17 @@ def test_the_full_fig1_rig_is_sized_staged_and_stops_spilling_over_the_relief(tm
     assert report["initial_p_lp_bar"][1] > 24.5  # the initial design's line rides on the relief
     assert report["loss_J_machine_idas"] < 0.2 * report["initial_losses_J"]
     assert report["charge_pump_cm3"] < 4.0
+
+
+def test_the_relief_setting_as_a_design_variable_can_only_lower_the_objective():
+    # a larger design space: the optimum with the low-pressure relief's setting free is at least as good
+    fixed = load_model("models/sizing_rig.yaml")
+    fixed.data["sizing"]["method"] = "staged"
+    free = load_model("models/sizing_rig.yaml")
+    free.data["sizing"]["method"] = "staged"
+    free.system["rv_lp"].mark_design("p_set", "24.5 bar", "35 bar")
+    a = size(fixed, None, None, weights=[100.0], progress=None)
+    b = size(free, None, None, weights=[100.0], progress=None)
+    assert "rv_lp.p_set" in b["design"] and "rv_lp.p_set" not in a["design"]
+    assert b["objective"] <= a["objective"] * (1 + 1e-4)
+    assert b["within_bounds"] and b["design"]["rv_lp.p_set"] > 25e5  # it opens later than the shipped 25 bar
