@@ -127,9 +127,8 @@ def test_csv_wrong_unit_dimension(tmp_path):
     p = write(tmp_path / "valve.csv", "Q [L/min],dp [L/min]\n60,2\n")
     with pytest.raises(DataError, match=r"valve\.csv: column 'dp \[L/min\]' .*not convertible to Pa"):
         read_csv(p, {"Q": "m3/s", "dp": "Pa"})
-    p = write(tmp_path / "pump.csv", "M_S [Nm]\n2\n")
-    with pytest.raises(DataError, match=r"N\*m"):  # the classic: pint reads Nm as nanometre
-        read_csv(p, {"M_S": "N*m"})
+    p = write(tmp_path / "pump.csv", "M_S [Nm]\n2\n")  # torque as engineers write it, not nanometre
+    assert read_csv(p, {"M_S": "N*m"})[0]["M_S"] == pytest.approx([2.0])
 
 
 def test_csv_non_numeric_cell_and_nan_values_are_located(tmp_path):
