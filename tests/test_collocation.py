@@ -9,7 +9,7 @@ import pytest
 from dcsim.api import Model, load_model
 from dcsim.components import DifferentialCylinder, FlowSource, Mass, Orifice, Tank, Volume
 from dcsim.components.hydraulic.accumulator import Accumulator
-from dcsim.core.component import ModelError, System
+from dcsim.core.component import Component, ModelError, System
 from dcsim.solve.collocation import Collocation, mesh_check, radau_tableau
 from dcsim.solve.simulate import SolverOptions
 
@@ -212,3 +212,27 @@ def test_rig_full_cycle_collocation_agrees_with_idas():
     res = Collocation.from_model(model, x0=sol).solve()
     assert res.success, res.status
     assert max(res.deviation(sol, SIGNALS).values()) < 0.01
+
+
+class _Modes(Component):
+    """x'' = -w^2 x + 2 zeta w x' with zeta > 0 (a growing oscillation) and y' = a y (a real growing mode)."""
+
+    def build(self):
+        w, zeta, a = 2 * math.pi, 0.05, 0.3
+        x, v, y = self.state("x", "m", 0.01), self.state("v", "m/s", 0.0), self.state("y", "1", 1.0)
+        self.der(x, v)
+        self.der(v, -w ** 2 * x + 2 * zeta * w * v)
+        self.der(y, a * y)
+
+
+def test_mesh_check_alarms_on_a_growing_oscillation_and_only_notes_a_real_growing_mode():
+    s = System("modes")
+    s.add(_Modes("m"))
+    model = Model(s)
+    sol = model.simulate(t_end=2.0, dt=0.01, steady_start=False)
+    check = mesh_check(model.dae, sol, 0.01, n_points=2)
+    text = check["text"]
+    alarm = next(line for line in text.splitlines() if "WARNING" in line)
+    assert "growing modes" in alarm and "0.314+6.28j 1/s (m.v" in alarm  # zeta w = 0.1 pi, w = 2 pi
+    assert "m.y" not in alarm  # the real mode is not in the alarm ...
+    assert "real growing mode Re = 0.3 1/s (m.y)" in text  # ... it is reported as what it is

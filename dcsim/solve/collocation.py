@@ -989,15 +989,25 @@ def mesh_check(dae, sol_or_state, dt, degree: int = 3, n_points: int = 5, tol: f
                      f"per period {m['err']:.2e}; needs dt <= {m['dt_max'] * 1e3:.4g} ms")
     else:
         lines.append("  no lightly damped oscillatory mode found")
-    for m in [m for m in modes if m["kind"] == "unstable"][:3]:
-        lines.append(f"  unstable mode Re = {m['re']:.4g} 1/s ({', '.join(m['states'])}): error per e-folding "
-                     f"{m['err']:.2e}, needs dt <= {m['dt_max'] * 1e3:.4g} ms")
     growing = [m for m in modes if m["growing"]]
-    if growing:
-        at = sorted({round(m["t"], 6) for m in growing})
+    # a real growing mode off equilibrium is what a moving state with a nonlinear spring shows (a spring that
+    # stiffens as it is loaded); an oscillatory growing mode is a loop going unstable: only that one alarms
+    drift = [m for m in growing if abs(m["im"]) < 1e-9 * m["abs"]]
+    alarm = [m for m in growing if m not in drift]
+    for m in [m for m in modes if m["kind"] == "unstable"][:3]:
+        lines.append(f"  {'unstable' if m in alarm else 'real growing'} mode Re = {m['re']:.4g} 1/s "
+                     f"({', '.join(m['states'])}): error per e-folding {m['err']:.2e}, needs dt <= "
+                     f"{m['dt_max'] * 1e3:.4g} ms")
+    if alarm:
+        at = sorted({round(m["t"], 6) for m in alarm})
         lines.append(f"  WARNING: the linearised DAE has growing modes (Re > 0) at t = {at[:5]} s, e.g. "
-                     + ", ".join(f"{m['re']:.3g}{m['im']:+.3g}j 1/s ({', '.join(m['states'])})" for m in growing[:2])
+                     + ", ".join(f"{m['re']:.3g}{m['im']:+.3g}j 1/s ({', '.join(m['states'])})" for m in alarm[:2])
                      + ": the loop is unstable or drifts there (not a mesh problem)")
+    if drift:
+        m = max(drift, key=lambda m: m["re"])
+        lines.append(f"  note: real modes with Re > 0 (largest {m['re']:.3g} 1/s, {', '.join(m['states'])}) where states "
+                     f"move off equilibrium, e.g. a nonlinear spring stiffening as it is loaded; not "
+                     f"oscillatory, and the IDAS check shows whether anything really grows")
     if damped:
         m = damped[0]
         lines.append(f"  fastest damped mode |lambda| = {m['abs']:.4g} 1/s ({', '.join(m['states'])}): "
