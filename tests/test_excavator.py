@@ -118,3 +118,17 @@ def test_displacement_control_wastes_less_fuel(comparison):
     # Eq. 15 from Eq. 14 by hand
     k = 0.40 * 0.98 * 42.5e6 * 835.0
     assert c["V_S_DC_ml"] == pytest.approx(c["E_loss_DC_J"] / k * 1e6, rel=1e-9)
+
+
+def test_compare_defaults_find_the_shipped_files_from_another_folder(tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from dcsim.analysis.compare_cli import DEFAULT_CYCLE, DEFAULT_MODEL, shipped
+
+    monkeypatch.chdir(tmp_path)  # a user's own folder, without models/
+    for default in (DEFAULT_MODEL, DEFAULT_CYCLE):
+        found = Path(shipped(default))
+        assert found.is_absolute() and found.exists() and found.as_posix().endswith(default)
+    (tmp_path / "models").mkdir()
+    (tmp_path / "models" / "excavator.yaml").write_text("name: mine\n")
+    assert shipped(DEFAULT_MODEL) == DEFAULT_MODEL  # the user's own file wins
