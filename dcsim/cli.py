@@ -100,7 +100,13 @@ def cmd_check(args) -> int:
                 print(f"OK   {label}: {mech.chain.n} joints, {len(mech.actuator_names)} actuators, start pose inside "
                       f"every stroke; joint limits from the end stops")
                 continue
-            report = Model.load(path, _parse_sets(args.set), system=system).check()
+            model = Model.load(path, _parse_sets(args.set), system=system)
+            report = model.check()
+            sizing = None
+            if "sizing" in model.data and system in (None, "dc"):
+                from .analysis.sizing import describe_sizing
+
+                sizing = describe_sizing(model)
         except (ModelError, ValueError) as exc:
             print(f"FAIL {label}: {exc}")
             status = 1
@@ -109,6 +115,8 @@ def cmd_check(args) -> int:
               f"{report['equations']} equations, {report['aliases_removed']} aliases removed, "
               f"{report['inputs']} inputs, {report['parameters']} parameters, index 1: {report['index1']} "
               f"(structural rank {report['structural_rank']} of {report['algebraics']})")
+        if sizing:
+            print(f"     sizing: {sizing}")
         if args.verbose:
             for name, (nom, unit) in report["nominal_scales"].items():
                 print(f"       {name:40s} nominal {nom:.3g} {unit}")

@@ -192,3 +192,14 @@ def test_the_relief_setting_as_a_design_variable_can_only_lower_the_objective():
     assert "rv_lp.p_set" in b["design"] and "rv_lp.p_set" not in a["design"]
     assert b["objective"] <= a["objective"] * (1 + 1e-4)
     assert b["within_bounds"] and b["design"]["rv_lp.p_set"] > 25e5  # it opens later than the shipped 25 bar
+
+
+def test_dcsim_check_reads_the_sizing_section_and_names_a_bad_key(tmp_path, capsys):
+    from dcsim.cli import main
+
+    assert main(["check", "models/test_rig_4q.yaml"]) == 0
+    assert "sizing: staged, design cp.V, acc.V0, acc.p0" in capsys.readouterr().out
+    text = open("models/sizing_rig.yaml").read().replace("  line_pressure: acc.p", "  line_presure: acc.p")
+    (tmp_path / "bad.yaml").write_text(text.replace("../cycles/", "cycles/"))
+    assert main(["check", str(tmp_path / "bad.yaml")]) == 1
+    assert "sizing.line_presure: unknown key (did you mean 'line_pressure'?)" in capsys.readouterr().out

@@ -118,6 +118,22 @@ class SizingSetup:
                    raw["line_port"] or f"{raw['accumulator']}.A", int(raw["outer_max"]), float(raw["outer_tol"]))
 
 
+def describe_sizing(model) -> str:
+    """The model's sizing section checked without solving (for `dcsim check`): keys, design variables, and
+    for the staged method the cut of the torn-out source. Raises ModelError naming the file and key."""
+    setup = SizingSetup.from_model(model)
+    text = (f"{setup.method}, design {', '.join(setup.design)}; band {setup.p_min / 1e5:g} .. "
+            f"{setup.p_max / 1e5:g} bar on {setup.line_pressure}")
+    if setup.method == "staged":
+        from .sizing_staged import TornSource
+
+        torn = TornSource(model, setup)
+        n = len(torn.dae.x_names)
+        text += (f"; source {', '.join(setup.source)} torn out at {len(torn.cuts)} cuts "
+                 f"({n} state{'s' if n != 1 else ''})")
+    return text
+
+
 def _loss_terms(dae, owners):
     return [pt.name for pt in dae.powers if pt.role == "loss" and (pt.where in owners or pt.owner.path in owners)]
 
