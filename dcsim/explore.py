@@ -178,6 +178,19 @@ def compare(model="models/excavator.yaml", cycle="cycles/lift_7m.yaml", out=None
     return Comparison(run_comparison(model, cycle, out, progress, _overrides(overrides, kw)))
 
 
+def size(model, cycle=None, out=None, weights=None, progress=None, system=None):
+    """Size the low-pressure source of a model (a Model or a YAML path; a machine file sizes its DC system) on
+    one cycle or a list of cycles; returns a SizingResult: the report dict of sizing.json, printable, with
+    plot_pareto() and plot_lp_pressure() Figures and an HTML table in Jupyter. out: also write what `dcsim size`
+    writes; progress: print (or any callable taking a line) to follow the stages."""
+    from .analysis.sizing import size as _size
+    from .api import Model
+
+    if not isinstance(model, Model):
+        model = Model.load(model, system=system)
+    return _size(model, cycle, out, weights, progress)
+
+
 # ------------------------------------------------------------------------------------- Solution plots
 def plot_pressures(sol, names=None, path=None, title="Pressures"):
     """Pressures over time [bar]; default: every pressure that is a state (chambers, lines, accumulator).

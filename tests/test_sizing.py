@@ -203,3 +203,23 @@ def test_dcsim_check_reads_the_sizing_section_and_names_a_bad_key(tmp_path, caps
     (tmp_path / "bad.yaml").write_text(text.replace("../cycles/", "cycles/"))
     assert main(["check", str(tmp_path / "bad.yaml")]) == 1
     assert "sizing.line_presure: unknown key (did you mean 'line_pressure'?)" in capsys.readouterr().out
+
+
+def test_the_sizing_result_draws_its_plots_and_shows_a_table_in_jupyter(tmp_path):
+    import json
+
+    import matplotlib.figure
+
+    import dcsim
+
+    model, cycle = _swing(tmp_path)
+    result = dcsim.size(model, cycle, tmp_path / "out")
+    assert isinstance(result.plot_pareto(), matplotlib.figure.Figure)
+    fig = result.plot_lp_pressure()
+    assert isinstance(fig, matplotlib.figure.Figure) and len(fig.axes) == 1
+    html = result._repr_html_()
+    assert "Sizing of the low-pressure source" in html and f"{result['accumulator_volume_l']:.2f} L" in html
+    assert str(result).startswith("sizing of the low-pressure source")
+    # it is the report written to sizing.json
+    written = json.loads((tmp_path / "out" / "sizing.json").read_text())
+    assert written["accumulator_volume_l"] == pytest.approx(result["accumulator_volume_l"])

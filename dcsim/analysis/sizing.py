@@ -367,9 +367,57 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     if staged:
         report.update({"stages": entry["stages"], "converged_stages": entry["converged_stages"],
                        "loss_J_machine_idas": entry["loss_J_machine_idas"], "torn_source": torn.describe()})
+    report = SizingResult(report, bases, sols, results, setup)
     if out:
         write_outputs(report, bases, sols, results, setup, out)
     return report
+
+
+class SizingResult(dict):
+    """The sizing report (a dict, as written to sizing.json) that also keeps the runs it came from, so that a
+    notebook can draw its plots: plot_pareto(), plot_lp_pressure(), and a table as its HTML view."""
+
+    def __init__(self, report: dict, bases, sols, results, setup):
+        super().__init__(report)
+        self.bases, self.sols, self.results, self.setup = bases, sols, results, setup
+
+    def plot_pareto(self, path=None):
+        from ..plots.sizing import plot_pareto
+
+        return plot_pareto(self["pareto"], path)
+
+    def plot_lp_pressure(self, path=None):
+        from ..plots.sizing import plot_lp_pressure
+
+        return plot_lp_pressure(self.results, self.sols, self.bases, self.setup, path, titles=self["cycles"])
+
+    def __str__(self):
+        return format_report(self)
+
+    def _repr_html_(self):
+        import html
+
+        rows = [("accumulator nominal volume", f"{self['accumulator_volume_l']:.2f} L"),
+                ("precharge", f"{self['precharge_bar']:.2f} bar")]
+        if self.get("charge_pump_cm3") is not None:
+            rows.append(("charge pump displacement", f"{self['charge_pump_cm3']:.2f} cm3/rev"))
+        rows += [("losses counted", f"{self['loss_J'] / 1e3:.3f} kJ (initial design "
+                                    f"{self['initial_losses_J'] / 1e3:.3f} kJ)"),
+                 ("line pressure (IDAS)", f"{self['p_lp_min_bar']:.2f} .. {self['p_lp_max_bar']:.2f} bar in "
+                                          f"{self['bounds_bar'][0]:g} .. {self['bounds_bar'][1]:g} bar: "
+                                          f"{'yes' if self['within_bounds'] else 'NO'}"),
+                 ("collocation vs IDAS (line)", f"{100 * self['collocation_vs_idas_line_rel']:.2f} % of its range"),
+                 ("method, IPOPT", f"{self['method']}, {self['ipopt_status']}, {self['wall_s']:.1f} s")]
+        body = "".join(f"<tr><td style='text-align:left'>{html.escape(k)}</td><td style='text-align:left'>"
+                       f"{html.escape(v)}</td></tr>" for k, v in rows)
+        front = "".join(
+            f"<tr><td>{e['weight_J_per_L']:g}</td><td>{e['loss_J'] / 1e3:.3f}</td><td>"
+            f"{next((v for k, v in e['params'].items() if k.endswith('.V0')), float('nan')) * 1e3:.2f}</td>"
+            f"<td>{html.escape(e['ipopt_status'])}</td></tr>" for e in self["pareto"])
+        return (f"<div><b>Sizing of the low-pressure source</b> ({html.escape(', '.join(self['cycles']))})"
+                f"<table><tbody>{body}</tbody></table><b>Pareto front</b><table><thead><tr><th>weight [J/L]</th>"
+                f"<th>losses [kJ]</th><th>accumulator [L]</th><th>IPOPT</th></tr></thead><tbody>{front}</tbody>"
+                f"</table></div>")
 
 
 def _energy(sol, term):
