@@ -223,3 +223,17 @@ def test_the_sizing_result_draws_its_plots_and_shows_a_table_in_jupyter(tmp_path
     # it is the report written to sizing.json
     written = json.loads((tmp_path / "out" / "sizing.json").read_text())
     assert written["accumulator_volume_l"] == pytest.approx(result["accumulator_volume_l"])
+
+
+def test_an_initial_design_that_does_not_run_is_named_as_the_reason(tmp_path, monkeypatch):
+    from dcsim.api import Model
+    from dcsim.solve.simulate import SimulationError
+
+    def fails(self, *a, **kw):
+        raise SimulationError("IDAS failed after t = 0.2 s: test")
+
+    model = load_model("models/sizing_rig.yaml")
+    monkeypatch.setattr(Model, "simulate", fails)
+    with pytest.raises(SizingError, match=r"initial design could not be simulated.*IDAS failed after t = 0.2 s"):
+        size(model, None, tmp_path, progress=None)
+    assert '"feasible": false' in (tmp_path / "sizing.json").read_text()

@@ -39,6 +39,7 @@ import numpy as np
 
 from ..core.component import ModelError, nearest
 from ..io.units import to_si
+from ..solve.simulate import SimulationError
 
 SIZING_DEFAULTS = {
     "line_pressure": "acc.p",
@@ -237,7 +238,16 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     weights = list(weights) if weights is not None else setup.weights
     cycles = [model.resolve_cycle(c) for c in (cycle if isinstance(cycle, (list, tuple)) else [cycle])]
     wall0 = _time.perf_counter()
-    bases = [model.simulate(c) for c in cycles]  # the initial design: warm starts, mesh check, comparison
+    try:  # the initial design: warm starts, mesh check, comparison
+        bases = [model.simulate(c) for c in cycles]
+    except SimulationError as exc:
+        message = (f"the initial design could not be simulated, and the sizing starts from its run: {exc} "
+                   f"Give design values (or bounds) the model runs with.")
+        if out:
+            from ..io.results import write_json
+
+            write_json(Path(out) / "sizing.json", {"feasible": False, "error": message, "method": setup.method})
+        raise SizingError(message) from None
     staged = setup.method == "staged"
     line, p_init = setup.line_pressure, f"{setup.accumulator}.p_init"
     if staged:
