@@ -105,7 +105,10 @@ def cuts(root: Component, members, through_at=()) -> list[Cut]:
 
 def _copy(comp: Component) -> Component:
     values = {**comp.values, **comp.option_values}
-    twin = type(comp)(comp.name, **values)
+    try:
+        twin = type(comp)(comp.name, **values)
+    except TypeError as exc:  # a component built from more than its parameters and options
+        raise ModelError(f"{comp.describe()} cannot be copied into a subsystem: {exc}") from None
     twin.design = dict(comp.design)
     return twin
 
