@@ -98,6 +98,9 @@ class SizingSetup:
                              f"{', '.join(SIZING_DEFAULTS)}")
         dae = model.dae
         design = {d.name: d.design for d in dae.p if d.design is not None}
+        if not design and model.data.get("design") and getattr(model, "variant", None) not in (None, "dc"):
+            raise ModelError(f"{model.source}: the {model.variant} system has no low-pressure source to size; "
+                             f"design: marks the DC machine's (drop --system {model.variant})")
         if not design:
             raise ModelError(f"{model.source}: no design variables: mark some under 'design:' (e.g. acc.V0: [1 L, "
                              f"20 L])")
