@@ -264,7 +264,17 @@ class Excavator:
         return out
 
     def task_space_signals(self, spec: dict, duration: float, where: str) -> dict:
-        """Drive signals <drive>.x_ref / v_ref from a task-space path by inverse kinematics."""
+        """Drive signals <drive>.x_ref / v_ref from a task-space path by inverse kinematics.
+
+        The inverse kinematics depends only on the path and this machine's mechanics, so it is computed once per
+        path: repeated runs (a sweep, the sizing's machine runs) reuse it."""
+        key = (repr(sorted((k, repr(v)) for k, v in spec.items())), float(duration))
+        cache = self.__dict__.setdefault("_ik_cache", {})
+        if key not in cache:
+            cache[key] = self._task_space_signals(spec, duration, where)
+        return dict(cache[key])
+
+    def _task_space_signals(self, spec: dict, duration: float, where: str) -> dict:
         keys = {"path", "height", "motion_time", "start_time", "profile", "ramp", "hold", "level", "dt"}
         for k in spec:
             if k not in keys:
