@@ -62,6 +62,8 @@ class Model:
         model = cls(built, str(path), run, data)
         model.machine, model.variant = machine, variant
         if machine is not None:
+            model.links = machine.parameter_links(variant)
+        if machine is not None:
             for key, value in (overrides or {}).items():
                 try:
                     model.set(key, value)
@@ -71,6 +73,7 @@ class Model:
 
     machine = None
     variant = None
+    links: dict = {}  # 'comp.param' -> the parameters that are the same value elsewhere (set together)
 
     # ------------------------------------------------------------------------------ structure
     @property
@@ -96,7 +99,13 @@ class Model:
         return self.system[path]
 
     def set(self, key: str, value):
-        """Set 'comp.param' to a number (SI) or a unit string. Parameters change without a rebuild."""
+        """Set 'comp.param' to a number (SI) or a unit string. Parameters change without a rebuild. Parameters
+        linked to it (a machine's pump size and its controller's feedforward) are set to the same value."""
+        self._set_one(key, value)
+        for linked in self.links.get(key, ()):
+            self._set_one(linked, value)
+
+    def _set_one(self, key: str, value):
         comp_path, _, param = key.rpartition(".")
         comp = self.system[comp_path]
         if param in comp.params:

@@ -132,3 +132,16 @@ def test_compare_defaults_find_the_shipped_files_from_another_folder(tmp_path, m
     (tmp_path / "models").mkdir()
     (tmp_path / "models" / "excavator.yaml").write_text("name: mine\n")
     assert shipped(DEFAULT_MODEL) == DEFAULT_MODEL  # the user's own file wins
+
+
+def test_a_pump_size_set_on_the_unit_also_sets_the_controller_feedforward():
+    from dcsim.api import load_model
+
+    model = load_model(MODEL, system="dc")
+    model.set("stick_unit.pump.V_max", "71 cm3/rev")
+    assert model.get("stick_ctrl.V_max") == pytest.approx(71e-6 / (2 * np.pi))
+    assert model.get("stick_unit.pump.V_max") == model.get("stick_ctrl.V_max")
+    assert model.get("boom_left_ctrl.V_max") == pytest.approx(71e-6 / (2 * np.pi))  # unchanged: it was 71 already
+    assert model.get("tool_ctrl.V_max") == pytest.approx(40e-6 / (2 * np.pi))
+    model.set("engine.n", "1500 rpm")
+    assert all(model.get(f"{d}_ctrl.n") == pytest.approx(1500 * np.pi / 30) for d in ("boom_left", "clam"))

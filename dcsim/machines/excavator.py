@@ -301,6 +301,15 @@ class Excavator:
     # ------------------------------------------------------------------------------------ model hooks
     default_system = "dc"
 
+    def parameter_links(self, kind: str) -> dict[str, list[str]]:
+        """Parameters that are one physical value in two places, set together by Model.set: a DC drive's pump
+        size and its controller's feedforward, the engine speed and every controller's feedforward speed."""
+        if kind != "dc":
+            return {}
+        links = {f"{name}_unit.pump.V_max": [f"{name}_ctrl.V_max"] for name in self.mech.actuator_names}
+        links["engine.n"] = [f"{name}_ctrl.n" for name in self.mech.actuator_names]
+        return links
+
     def system(self, kind: str) -> System:
         builders = {"dc": self.dc_system, "ls": self.ls_system}
         if kind not in builders:
