@@ -17,7 +17,8 @@ from .io.model_yaml import YamlError, build_system, mark_design, merged_model_di
 from .io.units import to_si
 from .solve.simulate import SimulationError, Simulator, SolverOptions
 
-RUN_KEYS = {"cycle": None, "rtol": "1", "atol": "1", "steady_start": None, "chunk": None, "max_step": "s"}
+RUN_KEYS = {"cycle": None, "rtol": "1", "atol": "1", "steady_start": None, "chunk": None, "max_step": "s",
+            "algebraic_error_test": None}
 
 
 class Model:
@@ -138,7 +139,8 @@ class Model:
         s = self.run_settings
         opts = SolverOptions(rtol=float(s.get("rtol", 1e-6)), atol=float(s.get("atol", 1e-6)),
                              chunk=int(s.get("chunk", 100)),
-                             max_step=to_si(s["max_step"], "s") if "max_step" in s else 0.0)
+                             max_step=to_si(s["max_step"], "s") if "max_step" in s else 0.0,
+                             algebraic_error_test=bool(s.get("algebraic_error_test", True)))
         for k, v in kw.items():
             if v is not None:
                 setattr(opts, k, v)

@@ -115,3 +115,16 @@ def test_parameter_change_reuses_the_integrator():
     # heavier load, higher holding pressure: p_A A_A - p_B A_B = m g
     A_A = math.pi / 4 * 0.08 ** 2
     assert (sol2["cyl.pA"][0] - sol1["cyl.pA"][0]) * A_A == pytest.approx(500 * 9.81, rel=0.02)
+
+
+def test_leaving_algebraics_out_of_the_error_test_keeps_the_states_and_saves_steps():
+    from dcsim.api import load_model
+
+    model = load_model("models/test_rig_4q.yaml")
+    full = model.simulate()
+    fast = model.simulate(algebraic_error_test=False)
+    assert fast.solver["steps"] < full.solver["steps"]
+    for name in model.dae.x_names:
+        span = np.ptp(full[name]) or 1.0
+        assert np.max(np.abs(fast[name] - full[name])) < 0.01 * span, name
+    assert abs(fast.ledger()["closure_rel"]) < 1e-6  # the energy balance still closes

@@ -38,9 +38,13 @@ class SolverOptions:
     max_step: float = 0.0  # 0: IDAS chooses
     chunk: int = 100  # output points per integrator call
     max_num_steps: int = 50000
+    # False: IDAS's local error test on the states only (in an index-1 DAE the algebraics follow from them). On the
+    # excavator lift that takes 2.7x fewer steps with V_S unchanged to 1e-4, but the algebraics between steps (the
+    # flows and powers written out) are about 10x less accurate, so the accurate test is the default
+    algebraic_error_test: bool = True
 
     def key(self):
-        return (self.rtol, self.atol, self.max_step, self.max_num_steps)
+        return (self.rtol, self.atol, self.max_step, self.max_num_steps, self.algebraic_error_test)
 
 
 class Simulator:
@@ -61,7 +65,7 @@ class Simulator:
             dae = {"t": s["t"], "x": s["xs"], "z": s["zs"], "u": s["u2"], "p": s["p"], "ode": s["ode"],
                    "alg": s["alg"], "quad": s["quad"]}
             o = {"abstol": opts.atol, "reltol": opts.rtol, "calc_ic": False, "max_num_steps": opts.max_num_steps,
-                 "quad_err_con": False}
+                 "quad_err_con": False, "suppress_algebraic": not opts.algebraic_error_test}
             if opts.max_step > 0:
                 o["max_step_size"] = opts.max_step
             grid = dt * np.arange(1, n + 1)
