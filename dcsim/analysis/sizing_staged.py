@@ -62,7 +62,11 @@ class TornSource:
         if abs(ratio - round(ratio)) > 1e-6:
             raise ModelError(f"{self.model.source}: sizing.mesh_dt = {step * 1e3:g} ms must be a multiple or a "
                              f"divisor of the cycle's output step {dt * 1e3:g} ms (the staged problem's inputs)")
-        return (t[::int(round(ratio))], 1) if step > dt else (t, int(round(ratio)))
+        k = int(round(ratio))
+        if step > dt and (len(t) - 1) % k:
+            raise ModelError(f"{self.model.source}: sizing.mesh_dt = {step * 1e3:g} ms does not divide the cycle's "
+                             f"{t[-1] - t[0]:g} s: the mesh would end before the cycle does")
+        return (t[::k], 1) if step > dt else (t, k)
 
     def inputs(self, run):
         """The rest of the machine as recorded in `run`, on the torn problem's grid: ({input: SI values}, grid,
