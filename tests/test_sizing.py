@@ -6,6 +6,7 @@ import pytest
 
 from dcsim.analysis.sizing import SizingError, size
 from dcsim.api import load_model
+from dcsim.core.component import ModelError
 
 SWING_MODEL = """
 name: swing
@@ -237,3 +238,13 @@ def test_an_initial_design_that_does_not_run_is_named_as_the_reason(tmp_path, mo
     with pytest.raises(SizingError, match=r"initial design could not be simulated.*IDAS failed after t = 0.2 s"):
         size(model, None, tmp_path, progress=None)
     assert '"feasible": false' in (tmp_path / "sizing.json").read_text()
+
+
+def test_a_staged_mesh_step_that_does_not_divide_the_cycle_is_refused():
+    model = load_model("models/sizing_rig.yaml")  # a 10 s cycle output every 5 ms
+    model.data["sizing"].update({"method": "staged", "mesh_dt": "30 ms"})
+    with pytest.raises(ModelError, match=r"sizing.mesh_dt = 30 ms does not divide the cycle's 10 s"):
+        size(model, None, None, weights=[100.0], progress=None)
+    model.data["sizing"]["mesh_dt"] = "7 ms"
+    with pytest.raises(ModelError, match=r"sizing.mesh_dt = 7 ms must be a multiple or a divisor"):
+        size(model, None, None, weights=[100.0], progress=None)
