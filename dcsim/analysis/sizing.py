@@ -40,6 +40,7 @@ import numpy as np
 from ..core.component import ModelError, nearest
 from ..io.units import to_si
 from ..solve.simulate import SimulationError
+from .sizing_staged import TornSource, cycle_name, first_start, solve_from_starts
 
 SIZING_DEFAULTS = {
     "line_pressure": "acc.p",
@@ -129,8 +130,6 @@ def describe_sizing(model) -> str:
     text = (f"{setup.method}, design {', '.join(setup.design)}; band {setup.p_min / 1e5:g} .. "
             f"{setup.p_max / 1e5:g} bar on {setup.line_pressure}")
     if setup.method == "staged":
-        from .sizing_staged import TornSource
-
         torn = TornSource(model, setup)
         n = len(torn.dae.x_names)
         text += (f"; source {', '.join(setup.source)} torn out at {len(torn.cuts)} cuts "
@@ -228,8 +227,12 @@ def _binding(res, col, setup: SizingSetup) -> str:
     return "; ".join(lines) or "no bound violated at the last iterate"
 
 
-def _cycle_name(cycle) -> str:
-    return str(getattr(cycle, "name", None) or getattr(cycle, "source", None) or "the model's cycle")
+def _write_failed(out, report: dict):
+    """sizing.json of a sizing that gave no design: what is known, marked feasible: false."""
+    if out:
+        from ..io.results import write_json
+
+        write_json(Path(out) / "sizing.json", {**report, "feasible": False})
 
 
 def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
@@ -246,16 +249,11 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     except SimulationError as exc:
         message = (f"the initial design could not be simulated, and the sizing starts from its run: {exc} "
                    f"Give design values (or bounds) the model runs with.")
-        if out:
-            from ..io.results import write_json
-
-            write_json(Path(out) / "sizing.json", {"feasible": False, "error": message, "method": setup.method})
+        _write_failed(out, {"error": message, "method": setup.method})
         raise SizingError(message) from None
     staged = setup.method == "staged"
     line, p_init = setup.line_pressure, f"{setup.accumulator}.p_init"
     if staged:
-        from .sizing_staged import TornSource, first_start, solve_from_starts
-
         torn = TornSource(model, setup)
         base_torn = [torn.simulate(b, {}) for b in bases]  # the torn-out source on the machine's flows
         dt = setup.mesh_dt or float(bases[0].t[1] - bases[0].t[0])
@@ -300,7 +298,7 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
                 entry["success"] = False
                 entry["binding"] = stages[-1]["machine_run_failed"]
             if not res.success:
-                entry["binding"] = "; ".join(f"{_cycle_name(c)}: {_binding(r, col, setup)}"
+                entry["binding"] = "; ".join(f"{cycle_name(c)}: {_binding(r, col, setup)}"
                                              for c, r, col in zip(cycles, results, cols))
             if not entry["success"]:
                 front.append(entry)
@@ -316,7 +314,7 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
                     sols.append(s)
                     per_cycle.append(_checks(s, dev, setup))
             for c, r, pc in zip(cycles, results, per_cycle):
-                pc.update({"cycle": _cycle_name(c), "p_lp_start_bar": float(r.x0[line] / 1e5),
+                pc.update({"cycle": cycle_name(c), "p_lp_start_bar": float(r.x0[line] / 1e5),
                            "loss_J": float(sum(r.energy[t] for t in terms))})
             entry.update(_combine(per_cycle))
             entry["per_cycle"] = per_cycle
@@ -328,7 +326,7 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
             for n, v in saved.items():
                 model.set(n, v)
     wall = _time.perf_counter() - wall0
-    names = ", ".join(_cycle_name(c) for c in cycles)
+    names = ", ".join(cycle_name(c) for c in cycles)
     # the design reported is the one for the middle weight of the front (the others are its trade-off)
     target = weights[len(weights) // 2]
     best = min(found, key=lambda f: abs(f[0]["weight_J_per_L"] - target)) if found else None
@@ -337,10 +335,7 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
                             for e in front)
         report = {"ipopt_status": [e["ipopt_status"] for e in front], "binding": reasons, "wall_s": wall,
                   "mesh_check": check["text"], "pareto": front, "method": setup.method}
-        if out:
-            from ..io.results import write_json
-
-            write_json(Path(out) / "sizing.json", {**report, "feasible": False})
+        _write_failed(out, report)
         converged = any("Infeasible" in e["ipopt_status"] for e in front)
         machine = any(s.get("machine_run_failed") for e in front for s in e.get("stages", []))
         what = ("no design in the bounds meets the constraints" if converged else
@@ -353,7 +348,7 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     p_base = [b[line] for b in bases]
     report = {
         "model": model.source, "cycle": ", ".join(str(getattr(c, "source", "")) for c in cycles),
-        "cycles": [_cycle_name(c) for c in cycles], "feasible": True,
+        "cycles": [cycle_name(c) for c in cycles], "feasible": True,
         "accumulator_volume_l": res.param(f"{acc}.V0") * 1e3,
         "precharge_bar": res.param(f"{acc}.p0") / 1e5,
         "charge_pump_cm3": next((v * 2 * np.pi * 1e6 for k, v in res.params.items() if k.endswith(".V")

@@ -18,8 +18,9 @@ from ..core.tearing import cuts, record, subsystem
 from ..solve.simulate import SimulationError
 
 
-def _name(cycle) -> str:
-    return str(getattr(cycle, "name", None) or "the model's cycle")
+def cycle_name(cycle) -> str:
+    """How reports name a cycle: its name, its file, or the model's own."""
+    return str(getattr(cycle, "name", None) or getattr(cycle, "source", None) or "the model's cycle")
 
 
 class TornSource:
@@ -142,7 +143,7 @@ def solve_staged(model, cycles, setup, weight, torn: TornSource, runs, warms, po
         except SimulationError as exc:
             history.append({"iteration": k + 1, "ipopt_status": first.status, "ipopt_iterations": first.iterations,
                             "design": dict(first.params),
-                            "machine_run_failed": f"{_name(cycle)}: {exc}"})
+                            "machine_run_failed": f"{cycle_name(cycle)}: {exc}"})
             if progress:
                 progress(f"    stage {k + 1}: the whole machine's IDAS run at this design failed: {exc}")
             return results, cols, None, history
@@ -178,7 +179,7 @@ def solve_from_starts(model, cycles, setup, weight, torn: TornSource, starts, po
         ok = res.success and machine_runs is not None
         tried.append({"start": label, "ipopt_status": res.status, "objective_kJ": res.objective, "verified": ok,
                       "design": dict(res.params), "machine_runs": len(cycles) * sum(1 for s in stages
-                                                                                    if "design" in s),
+                                                                                    if "design_change_rel" in s),
                       "ipopt_iterations": sum(s["ipopt_iterations"] for s in stages)})
         if best is None or (ok and (not best_ok or res.objective < best[0][0].objective)):
             best, best_ok = (results, cols, machine_runs, stages), ok
