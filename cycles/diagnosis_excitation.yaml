@@ -1,6 +1,6 @@
 # Excitation for `dcsim diagnose` on models/diagnosis_rig.yaml (a vertical 1 t mass plus the process load
 # load.F_ext, positive against extension). 13 s that visit every operating region the candidate effects of the
-# diagnosis library need to be told apart (dcsim/analysis/diagnosis_effects.py):
+# diagnosis library need to be told apart (dcsim/studies/diagnosis/effects.py):
 #   0.0 - 0.3 s   rest at 100 mm, 30 kN pushing (+ m g): the initial states are taken from this stretch
 #   0.3 - 2.2 s   extend 140 mm under compression: pumping, high pressure (90 bar), high flow (35 L/min),
 #                 accumulator discharging (the differential flow (A_A - A_B) v comes from the low-pressure line)

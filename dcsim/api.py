@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import html
 
-from .core.assembly import assemble
-from .core.component import Component, ModelError, nearest
-from .cycles.cycle import Cycle
-from .io.model_yaml import YamlError, build_system, mark_design, merged_model_dict
-from .io.units import to_si
-from .solve.simulate import SimulationError, Simulator, SolverOptions
+from dcsim.core.assembly import assemble
+from dcsim.core.component import Component, ModelError, nearest
+from dcsim.cycles.cycle import Cycle
+from dcsim.io.model_yaml import YamlError, build_system, mark_design, merged_model_dict
+from dcsim.foundations.units import to_si
+from dcsim.solve.simulate import SimulationError, Simulator, SolverOptions
 
 RUN_KEYS = {"cycle": None, "rtol": "1", "atol": "1", "steady_start": None, "chunk": None, "max_step": "s",
             "algebraic_error_test": None}
@@ -40,7 +40,7 @@ class Model:
         data, path = merged_model_dict(path)
         machine = None
         if "builder" in data:
-            from .machines import BUILDERS
+            from dcsim.machines import BUILDERS
 
             if data["builder"] not in BUILDERS:
                 raise YamlError(f"{path}: builder: unknown builder '{data['builder']}'; known: {', '.join(BUILDERS)}")

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .io.units import display_unit, to_display
+from dcsim.foundations.units import display_unit, to_display
 
 __all__ = ["Comparison", "SweepResult", "compare", "plot_flows", "plot_motion", "plot_powers", "plot_pressures",
            "plot_sankey", "sweep"]
@@ -70,12 +70,12 @@ class Comparison:
 
     def rows(self) -> list[tuple]:
         """(quantity, LS, DC, paper LS / DC) rows."""
-        from .analysis.compare import table_rows
+        from dcsim.studies.compare.run import table_rows
 
         return table_rows(self.data)
 
     def table(self) -> str:
-        from .analysis.compare import format_table
+        from dcsim.studies.compare.run import format_table
 
         return format_table(self.data)
 
@@ -87,14 +87,14 @@ class Comparison:
 
     def _series_for(self, kind):
         if kind not in self._series:
-            from .analysis.fuel import FuelConstants, fuel_figures
+            from dcsim.studies.compare.fuel import FuelConstants, fuel_figures
 
             self._series[kind] = fuel_figures(self.solutions[kind], FuelConstants(**self.data["fuel_constants"]))
         return self._series[kind]
 
     def fig7(self, path=None):
         """The paper's Fig. 7 (LS pressures, P and P_e of both systems) as a Figure, or written to `path`."""
-        from .plots.fig7 import fig7
+        from dcsim.plots.fig7 import fig7
 
         name = getattr(self.dc.cycle, "name", "cycle")
         return fig7(self.ls, self._series_for("ls"), self._series_for("dc"), path, name)
@@ -110,8 +110,8 @@ class Comparison:
         """Loss energy by kind for both systems, side by side [kJ]."""
         import matplotlib.pyplot as plt
 
-        from .plots import finish
-        from .plots.sankey import pretty
+        from dcsim.plots import finish
+        from dcsim.plots.sankey import pretty
 
         losses = self.losses()
         kinds = list(losses)
@@ -131,7 +131,7 @@ class Comparison:
         return finish(fig, path)
 
     def to_json(self, path):
-        from .io.results import write_json
+        from dcsim.io.results import write_json
 
         return write_json(path, self.data)
 
@@ -146,7 +146,7 @@ class Comparison:
         foot = (f"model {html.escape(str(d['model']))}, cycle {html.escape(str(d['cycle']))}; ledger closure LS "
                 f"{d['closure_rel']['ls']:.1e}, DC {d['closure_rel']['dc']:.1e}; solver wall time LS "
                 f"{d['solver']['ls']['wall_s']:.1f} s, DC {d['solver']['dc']['wall_s']:.1f} s")
-        from .plots.sankey import pretty
+        from dcsim.plots.sankey import pretty
 
         losses = self.losses()
         loss_rows = "".join(f"<tr><td style='text-align:left'>{html.escape(pretty(k))}</td><td>{e['ls'] / 1e3:.2f}</td>"
@@ -173,7 +173,7 @@ def compare(model="models/excavator.yaml", cycle="cycles/lift_7m.yaml", out=None
     out: a folder to also write what `dcsim compare` writes (comparison.json, fig7.png, ls/, dc/); None writes
     nothing. progress: a callback progress(t, t_end), as Model.simulate takes.
     """
-    from .analysis.compare import run_comparison
+    from dcsim.studies.compare.run import run_comparison
 
     return Comparison(run_comparison(model, cycle, out, progress, _overrides(overrides, kw)))
 
@@ -183,8 +183,8 @@ def size(model, cycle=None, out=None, weights=None, progress=None, system=None):
     one cycle or a list of cycles; returns a SizingResult: the report dict of sizing.json, printable, with
     plot_pareto() and plot_lp_pressure() Figures and an HTML table in Jupyter. out: also write what `dcsim size`
     writes; progress: print (or any callable taking a line) to follow the stages."""
-    from .analysis.sizing import size as _size
-    from .api import Model
+    from dcsim.studies.sizing.workflow import size as _size
+    from dcsim.api import Model
 
     if not isinstance(model, Model):
         model = Model.load(model, system=system)
@@ -196,21 +196,21 @@ def plot_pressures(sol, names=None, path=None, title="Pressures"):
     """Pressures over time [bar]; default: every pressure that is a state (chambers, lines, accumulator).
 
     Curves that coincide (a chamber and the short hose to it) are drawn once and named together."""
-    from .plots.standard import plot_pressures as _plot
+    from dcsim.plots.standard import plot_pressures as _plot
 
     return _plot(sol, path, names, title)
 
 
 def plot_flows(sol, names=None, path=None, title="Flows (positive into the named component's port)"):
     """Flows over time [L/min]; default: every port flow that changes (repeats merged)."""
-    from .plots.standard import plot_flows as _plot
+    from dcsim.plots.standard import plot_flows as _plot
 
     return _plot(sol, path, names, title)
 
 
 def plot_motion(sol, names=None, path=None, title="Positions and references"):
     """Positions and position references over time [m]."""
-    from .plots.standard import plot_motion as _plot
+    from dcsim.plots.standard import plot_motion as _plot
 
     return _plot(sol, path, names, title)
 
@@ -220,8 +220,8 @@ def plot_powers(sol, path=None, title=None):
     (stacked, from the energy ledger's power terms) below."""
     import matplotlib.pyplot as plt
 
-    from .plots import finish
-    from .plots.sankey import pretty
+    from dcsim.plots import finish
+    from dcsim.plots.sankey import pretty
 
     groups: dict[tuple, np.ndarray] = {}
     for pt in sol.dae.powers:
@@ -252,7 +252,7 @@ def plot_powers(sol, path=None, title=None):
 
 def plot_sankey(sol, path=None, title=None):
     """The energy flow of the run (the paper's Fig. 2) from its ledger."""
-    from .plots.sankey import sankey_plot
+    from dcsim.plots.sankey import sankey_plot
 
     return sankey_plot(sol.ledger(), path, title=title or f"Energy flow: {sol.dae.name}")
 
@@ -351,7 +351,7 @@ class _Runner:
     """One model, loaded once, run at many parameter points (in a worker process or in this one)."""
 
     def __init__(self, spec: dict, model=None):
-        from .api import Model
+        from dcsim.api import Model
 
         if spec.get("cwd"):
             os.chdir(spec["cwd"])
@@ -373,7 +373,7 @@ class _Runner:
         self.base: dict = {}
         self.constants = None
         if self.model.machine is not None:
-            from .analysis.fuel import FuelConstants
+            from dcsim.studies.compare.fuel import FuelConstants
 
             self.constants = FuelConstants.from_mapping(self.model.data.get("fuel"))
 
@@ -451,7 +451,7 @@ def default_metrics(sol, constants=None) -> dict:
     row.update({f"loss_{k}_J": v for k, v in led["losses"].items()})
     row["closure_rel"] = led["closure_rel"]
     if constants is not None:
-        from .analysis.fuel import fuel_figures
+        from dcsim.studies.compare.fuel import fuel_figures
 
         fig = fuel_figures(sol, constants)
         row.update({"V_S_ml": fig["V_S_ml"], "eta_max": fig["eta_max"]})
@@ -526,8 +526,8 @@ def sweep(model, cycle=None, grid: dict | None = None, metrics=None, processes: 
     simulate_kw: passed to Model.simulate (t_end, dt, steady_start, rtol, ...).
     A point that fails keeps its row with the message in 'error' and NaN metrics; the sweep goes on.
     """
-    from .api import Model
-    from .cycles.cycle import Cycle
+    from dcsim.api import Model
+    from dcsim.cycles.cycle import Cycle
 
     keys, points = _grid_points(grid or {}, mode)
     metric_specs = _normalise_metrics(metrics)
@@ -693,7 +693,7 @@ class SweepResult(list):
         """y against parameter x, one line per value of parameter `by`, in display units; failed points left out."""
         import matplotlib.pyplot as plt
 
-        from .plots import finish
+        from dcsim.plots import finish
 
         own = ax is None
         if own:

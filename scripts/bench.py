@@ -54,8 +54,8 @@ def main():
     import importlib
     import importlib.util
 
-    for name in args.extra:  # dcsim/analysis/<name>_bench.py provides bench_<name>() -> dict
-        module = f"dcsim.analysis.{name}_bench"
+    for name in args.extra:  # dcsim/studies/<name>/bench.py provides bench_<name>() -> dict
+        module = f"dcsim.studies.{name}.bench"
         if importlib.util.find_spec(module) is not None:
             out[name] = getattr(importlib.import_module(module), f"bench_{name}")()
     out["peak_rss_MB"] = round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)

@@ -27,8 +27,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from dcsim.analysis.diagnosis import DEFAULT_CYCLE, DEFAULT_MODEL, diagnose, make_hidden_effect_record  # noqa: E402
-from dcsim.analysis.diagnosis_effects import EFFECTS  # noqa: E402
+from dcsim.studies.diagnosis.workflow import DEFAULT_CYCLE, DEFAULT_MODEL, diagnose, make_hidden_effect_record  # noqa: E402
+from dcsim.studies.diagnosis.effects import EFFECTS  # noqa: E402
 
 
 def one_case(case: dict) -> dict:

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from dcsim.analysis.quadrants import quadrant_table, quadrant_text
+from dcsim.studies.quadrants import quadrant_table, quadrant_text
 from dcsim.api import Cycle, Model, load_model
 from dcsim.components import (Accumulator, ChargePump, DifferentialCylinder, FlowSource, Line, Mass, Orifice,
                               ShaftSpeed, Tank, Volume)

@@ -88,7 +88,7 @@ def test_value_with_wrong_unit_dimension(tmp_path):
 
 
 def test_torque_written_as_Nm_is_newton_metre_not_nanometre():
-    from dcsim.io.units import to_si
+    from dcsim.foundations.units import to_si
 
     assert to_si("2 Nm", "N*m") == pytest.approx(2.0)
     assert to_si("1.5 kNm", "N*m") == pytest.approx(1500.0)

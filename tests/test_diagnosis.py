@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 import yaml
 
-from dcsim.analysis.diagnosis import (DEFAULT_MODEL, SENSOR_NOISE, DiagnosisError, diagnose,
+from dcsim.studies.diagnosis.workflow import (DEFAULT_MODEL, SENSOR_NOISE, DiagnosisError, diagnose,
                                       make_hidden_effect_record)
-from dcsim.analysis.diagnosis_effects import EFFECTS
+from dcsim.studies.diagnosis.effects import EFFECTS
 from dcsim.io.csvdata import DataError
 from dcsim.io.measured import MeasuredDataWarning, estimate_noise, read_measured
 
@@ -153,7 +153,7 @@ def test_cli_on_the_shipped_record_writes_every_file(tmp_path, capsys):
 
 
 def test_augmented_yaml_edits_block_and_flow_mappings(tmp_path):
-    from dcsim.analysis.diagnosis import Problem, write_augmented_yaml
+    from dcsim.studies.diagnosis.workflow import Problem, write_augmented_yaml
 
     text = DEFAULT_MODEL.read_text().replace(
         "  shaft: {type: ShaftSpeed, n: 1500 rpm}",

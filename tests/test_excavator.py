@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from dcsim.analysis.compare import ls_margin, run_comparison
-from dcsim.analysis.fuel import FuelConstants, fuel_figures, power_series
+from dcsim.studies.compare.run import ls_margin, run_comparison
+from dcsim.studies.compare.fuel import FuelConstants, fuel_figures, power_series
 from dcsim.api import load_model
 from dcsim.components import Accumulator, DifferentialCylinder, ServoPumpUnit
 from dcsim.cycles.cycle import Cycle
@@ -123,7 +123,7 @@ def test_displacement_control_wastes_less_fuel(comparison):
 def test_compare_defaults_find_the_shipped_files_from_another_folder(tmp_path, monkeypatch):
     from pathlib import Path
 
-    from dcsim.analysis.compare_cli import DEFAULT_CYCLE, DEFAULT_MODEL, shipped
+    from dcsim.cli.compare import DEFAULT_CYCLE, DEFAULT_MODEL, shipped
 
     monkeypatch.chdir(tmp_path)  # a user's own folder, without models/
     for default in (DEFAULT_MODEL, DEFAULT_CYCLE):

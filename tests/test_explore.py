@@ -7,7 +7,7 @@ import pytest
 from matplotlib.figure import Figure
 
 import dcsim
-from dcsim.analysis.compare import overrides_for
+from dcsim.studies.compare.run import overrides_for
 from dcsim.plots.standard import merge_repeats
 
 

@@ -4,7 +4,7 @@ import textwrap
 
 import pytest
 
-from dcsim.analysis.sizing import SizingError, size
+from dcsim.studies.sizing.workflow import SizingError, size
 from dcsim.api import load_model
 from dcsim.core.component import ModelError
 

@@ -1,16 +1,16 @@
 """The component library. COMPONENT_TYPES maps the `type:` names of model YAML files to classes."""
-from .control.position import PositionController, SignalSource
-from .hydraulic.basic import FlowSource, Orifice, PressureSource, ShaftSpeed, Tank, Volume
-from .hydraulic.cylinder import DifferentialCylinder
-from .hydraulic.pump import ServoPump
-from .hydraulic.valves import PilotCheckValve, ReliefValve, ShutOffValve
-from .hydraulic.line import Line
-from .hydraulic.accumulator import Accumulator
-from .hydraulic.charge_pump import ChargePump
-from .hydraulic.servo_unit import ServoPumpUnit
-from .hydraulic.load_sensing import LSNetwork, LSPump, LSValveSection, VelocityToSpool
-from .mechanical.basic import Mass, PositionSensor
-from .mechanical.linkage import PlanarLinkage
+from dcsim.components.control.position import PositionController, SignalSource
+from dcsim.components.hydraulic.basic import FlowSource, Orifice, PressureSource, ShaftSpeed, Tank, Volume
+from dcsim.components.hydraulic.cylinder import DifferentialCylinder
+from dcsim.components.hydraulic.pump import ServoPump
+from dcsim.components.hydraulic.valves import PilotCheckValve, ReliefValve, ShutOffValve
+from dcsim.components.hydraulic.line import Line
+from dcsim.components.hydraulic.accumulator import Accumulator
+from dcsim.components.hydraulic.charge_pump import ChargePump
+from dcsim.components.hydraulic.servo_unit import ServoPumpUnit
+from dcsim.components.hydraulic.load_sensing import LSNetwork, LSPump, LSValveSection, VelocityToSpool
+from dcsim.components.mechanical.basic import Mass, PositionSensor
+from dcsim.components.mechanical.linkage import PlanarLinkage
 
 COMPONENT_TYPES = {
     cls.__name__: cls

@@ -47,7 +47,7 @@ class Fluid:
 P_ATM = 101325.0  # Pa, the absolute pressure at which the air fraction x_air is given
 
 def _bulk_declarations():
-    from ..core.component import Option, Param
+    from dcsim.core.component import Option, Param
 
     option = {"bulk_modulus": Option("constant", "oil bulk modulus: 'constant' beta, or 'entrained_air' (beta "
                                      "falls at low pressure with the air fraction x_air)",
@@ -79,7 +79,7 @@ def bulk_modulus_entrained_air(p, beta_L, x_air, n_air=1.0, p_atm=P_ATM, p_abs_m
     pressure p_abs = p + p_atm is kept above p_abs_min by a smooth max (a cavitating node would otherwise divide by
     zero); x_air = 0 gives beta_L exactly.
     """
-    from . import smooth
+    from dcsim.core import smooth
 
     p_abs = smooth.smooth_max(p + p_atm, p_abs_min, 0.2 * p_abs_min)
     x_r = x_air / (1.0 - x_air)

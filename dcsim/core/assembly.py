@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import casadi as cs
 import numpy as np
 
-from .component import Component, Decl, ModelError, PowerTerm, nearest
-from .ports import Port
+from dcsim.core.component import Component, walk, Decl, ModelError, PowerTerm, nearest
+from dcsim.core.ports import Port
 
 
 # ------------------------------------------------------------------------------------------------ building
@@ -34,12 +34,6 @@ def _build_tree(comp: Component):
         _build_tree(child)
 
 
-def _walk(comp: Component):
-    yield comp
-    for child in comp.children.values():
-        yield from _walk(child)
-
-
 def _resolve_port(scope: Component, ref) -> Port:
     if isinstance(ref, Port):
         return ref
@@ -53,7 +47,7 @@ def _resolve_port(scope: Component, ref) -> Port:
     return comp.ports[port_name]
 
 
-def _nodes(components) -> tuple[list[list[Port]], list[Port]]:
+def connection_nodes(components) -> tuple[list[list[Port]], list[Port]]:
     """Union-find over ports: the connection sets, and the ports connected to nothing."""
     parent: dict[str, str] = {}
     ports: dict[str, Port] = {}
@@ -297,7 +291,7 @@ class DAE:
 
 def assemble(root: Component, name: str | None = None) -> DAE:
     _build_tree(root)
-    comps = list(_walk(root))
+    comps = list(walk(root))
     x, z, u, p, outputs, powers, equations = [], [], [], [], [], [], []
     for comp in comps:
         x += comp.states
@@ -310,7 +304,7 @@ def assemble(root: Component, name: str | None = None) -> DAE:
         for d in comp.states:
             if d.der is None:
                 raise ModelError(f"{comp.describe()}: state '{d.name}' has no derivative equation (use der())")
-    nodes, loose = _nodes(comps)
+    nodes, loose = connection_nodes(comps)
     for node in nodes:
         first = node[0]
         for var in first.domain.across:

@@ -13,8 +13,8 @@ from typing import Any
 
 import casadi as cs
 
-from ..io.units import UnitError, to_si
-from .ports import Domain, Port
+from dcsim.foundations.units import UnitError, to_si
+from dcsim.core.ports import Domain, Port
 
 REQUIRED = object()
 
@@ -323,3 +323,10 @@ class System(Component):
     @property
     def path(self) -> str:
         return ""
+
+
+def walk(comp: Component):
+    """The component and all its descendants, depth first."""
+    yield comp
+    for child in comp.children.values():
+        yield from walk(child)

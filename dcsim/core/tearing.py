@@ -18,9 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import _nodes, _walk
-from .component import Component, ModelError, System, nearest
-from .ports import Domain
+from dcsim.core.assembly import connection_nodes
+from dcsim.core.component import walk
+from dcsim.core.component import Component, ModelError, System, nearest
+from dcsim.core.ports import Domain
 
 
 class Group(Component):
@@ -72,7 +73,7 @@ class Cut:
 def cuts(root: Component, members, through_at=()) -> list[Cut]:
     """The nodes of the (built) model `root` where members meet the rest. `through_at`: port paths of members
     whose node gets the rest's through variable imposed; every other cut gets its across variables imposed."""
-    comps = list(_walk(root))
+    comps = list(walk(root))
     by_path = {c.path: c for c in comps}
     member_set = set()
     for m in members:
@@ -87,7 +88,7 @@ def cuts(root: Component, members, through_at=()) -> list[Cut]:
     if unknown:
         bad = sorted(unknown)[0]
         raise ModelError(f"'{bad}' is not a port of the members{nearest(bad, member_ports)}")
-    nodes, _ = _nodes(comps)
+    nodes, _ = connection_nodes(comps)
     out = []
     for node in nodes:
         inside = [p for p in node if p.owner.path in member_set]
@@ -116,7 +117,7 @@ def _copy(comp: Component) -> Component:
 def subsystem(root: Component, members, cut_list: list[Cut], name: str = "subsystem") -> System:
     """A System of copies of the members at their paths, connected as in `root`, plus one boundary component
     per cut. Nodes that join members only are connected as they were."""
-    by_path = {c.path: c for c in _walk(root)}
+    by_path = {c.path: c for c in walk(root)}
     sub = System(name)
     for m in members:
         parent = sub
@@ -125,7 +126,7 @@ def subsystem(root: Component, members, cut_list: list[Cut], name: str = "subsys
             parent = parent.children[part] if part in parent.children else parent.add(Group(part))
         parent.add(_copy(by_path[m]))
     member_set = set(members)
-    nodes, _ = _nodes(list(_walk(root)))
+    nodes, _ = connection_nodes(list(walk(root)))
     for node in nodes:
         inside = [p.path for p in node if p.owner.path in member_set]
         if len(inside) > 1 and len(inside) == len(node):

@@ -4,10 +4,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..core.component import ModelError, nearest
-from ..io.model_yaml import load_yaml
-from ..io.units import UnitError, to_si
-from .signals import Signal, parse_signal
+from dcsim.core.component import ModelError, nearest
+from dcsim.io.model_yaml import load_yaml
+from dcsim.foundations.units import UnitError, to_si
+from dcsim.cycles.signals import Signal, parse_signal
 
 CYCLE_KEYS = ("name", "description", "duration", "dt", "signals", "task_space", "notes")
 # task_space: a tool path that a machine builder turns into drive signals (dcsim/machines/excavator.py)

@@ -17,8 +17,8 @@ import math
 
 import numpy as np
 
-from ..core.component import ModelError, nearest
-from ..io.units import UnitError, to_si
+from dcsim.core.component import ModelError, nearest
+from dcsim.foundations.units import UnitError, to_si
 
 
 class Signal:

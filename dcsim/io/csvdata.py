@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from dcsim.io.units import UnitError, display_unit, offset_aware_to_si, parse_header, same_dimension, to_si
+from dcsim.foundations.units import UnitError, display_unit, offset_aware_to_si, parse_header, same_dimension, to_si
 
 
 class DataError(ValueError):

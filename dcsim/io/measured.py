@@ -46,9 +46,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..core.component import nearest
-from .csvdata import DataError, column_values, convert, metadata, read_table
-from .units import UnitError, display_unit, same_dimension, to_si
+from dcsim.core.component import nearest
+from dcsim.io.csvdata import DataError, column_values, convert, metadata, read_table
+from dcsim.foundations.units import UnitError, display_unit, same_dimension, to_si
 
 
 class MeasuredDataWarning(UserWarning):

@@ -19,10 +19,10 @@ from pathlib import Path
 
 import yaml
 
-from ..components import COMPONENT_TYPES
-from ..components.fluid import Fluid
-from ..core.component import ModelError, System, nearest
-from .units import UnitError, to_si
+from dcsim.components import COMPONENT_TYPES
+from dcsim.components.fluid import Fluid
+from dcsim.core.component import ModelError, System, nearest
+from dcsim.foundations.units import UnitError, to_si
 
 MODEL_KEYS = ("name", "description", "fluid", "include", "components", "connections", "design", "run", "notes",
               "builder", "sizing")

@@ -49,7 +49,7 @@ def write_run(sol, out_dir, model_source: str, cycle_source: str, plots=True) ->
     summary = summary_dict(sol, model_source, cycle_source)
     write_json(out / "summary.json", summary)
     if plots:
-        from ..plots.standard import standard_plots
+        from dcsim.plots.standard import standard_plots
 
         summary["plots"] = [str(p) for p in standard_plots(sol, out)]
         write_json(out / "summary.json", summary)

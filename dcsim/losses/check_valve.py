@@ -26,9 +26,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from dcsim.components.smooth import smooth_pos, smooth_step, sqrt
+from dcsim.core.smooth import smooth_pos, smooth_step, sqrt
 from dcsim.io.csvdata import DataError, convert, fit_quality, group_by_temperature, write_yaml
-from dcsim.io.units import to_si
+from dcsim.foundations.units import to_si
 
 OPEN_WIDTH = 0.05e5  # Pa
 REG_WIDTH = 100.0  # Pa

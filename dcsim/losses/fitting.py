@@ -22,7 +22,7 @@ CSV columns (any unit of the right dimension; the units shown are what dcsim wri
 """
 from __future__ import annotations
 
-from ..plots import use_headless_backend
+from dcsim.plots import use_headless_backend
 
 use_headless_backend()  # Agg for the CLI, the inline backend left alone in Jupyter
 import matplotlib.pyplot as plt  # noqa: E402

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from dcsim.components.smooth import exp, smooth_abs_tanh, smooth_sign
+from dcsim.core.smooth import exp, smooth_abs_tanh, smooth_sign
 from dcsim.io.csvdata import DataError, fit_quality, write_yaml
-from dcsim.io.units import to_si
+from dcsim.foundations.units import to_si
 from dcsim.solve.search import golden_section
 
 GAMMA = 1000.0  # s/m

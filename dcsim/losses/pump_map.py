@@ -57,9 +57,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from dcsim.components.smooth import smooth_abs, smooth_pos, sqrt
+from dcsim.core.smooth import smooth_abs, smooth_pos, sqrt
 from dcsim.io.csvdata import DataError, convert, fit_quality, group_by_temperature, write_yaml
-from dcsim.io.units import to_si
+from dcsim.foundations.units import to_si
 
 EPS_WIDTH = 0.05  # smoothing of |eps|: 5 % of full displacement, half the smallest setting an ISO 4409 grid holds
 DP_WIDTH = 5e5  # Pa, smoothing of |dp| (5 bar, a quarter of the lowest usual test pressure)

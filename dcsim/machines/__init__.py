@@ -2,7 +2,7 @@
 
 
 def _excavator(data, path):
-    from .excavator import Excavator
+    from dcsim.machines.excavator import Excavator
 
     return Excavator(data, path)
 

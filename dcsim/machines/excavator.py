@@ -20,15 +20,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..components import COMPONENT_TYPES
-from ..components.fluid import Fluid
-from ..components.hydraulic.servo_unit import ServoPumpUnit
-from ..core.component import ModelError, System, nearest
-from ..cycles.signals import Samples
-from ..io.model_yaml import YamlError, parse_fluid
-from ..io.units import to_si
-from .excavator_geometry import load_mechanics
-from .task_space import LEVEL_SHOVEL, RedundancyRule, inverse_kinematics, lift_path
+from dcsim.components import COMPONENT_TYPES
+from dcsim.components.fluid import Fluid
+from dcsim.components.hydraulic.servo_unit import ServoPumpUnit
+from dcsim.core.component import ModelError, System, nearest
+from dcsim.cycles.signals import Samples
+from dcsim.io.model_yaml import YamlError, parse_fluid
+from dcsim.foundations.units import to_si
+from dcsim.machines.excavator_geometry import load_mechanics
+from dcsim.machines.task_space import LEVEL_SHOVEL, RedundancyRule, inverse_kinematics, lift_path
 
 SECTIONS = ("name", "description", "builder", "mechanics", "fluid", "engine", "drives", "cylinder", "lines", "dc", "ls",
             "fuel", "run", "notes", "_base", "components", "connections", "design", "include", "sizing")
@@ -107,7 +107,7 @@ class Excavator:
         ref = values.pop("friction_ref_bore", None)
         if source is None:
             return {}
-        from ..losses.friction import StribeckParams
+        from dcsim.losses.friction import StribeckParams
 
         fit = StribeckParams.from_yaml(source)
         k = bore / to_si(ref, "m")
@@ -246,7 +246,7 @@ class Excavator:
 
     # ------------------------------------------------------------------------------------ LS
     def ls_system(self) -> System:
-        from .ls_builder import build_ls
+        from dcsim.machines.ls_builder import build_ls
 
         return build_ls(self)
 
@@ -321,8 +321,8 @@ class Excavator:
 
         Drives the cycle does not move are held at their start stroke (x_ref constant, v_ref = 0).
         """
-        from ..cycles.cycle import Cycle
-        from ..cycles.signals import Constant, parse_signal
+        from dcsim.cycles.cycle import Cycle
+        from dcsim.cycles.signals import Constant, parse_signal
 
         mapping = self.drive_inputs(kind)
         drive_signals: dict = {}

@@ -15,9 +15,10 @@ import numpy as np
 import yaml
 
 from dcsim.components.mechanical.planar_chain import Actuator, ChainGeometry, Link, PlanarChain, PointMass
-from dcsim.io.units import to_si
+from dcsim.foundations.resources import shipped
+from dcsim.foundations.units import to_si
 
-DEFAULT_YAML = Path(__file__).resolve().parents[2] / "models" / "excavator_mechanics.yaml"
+DEFAULT_YAML = shipped("models/excavator_mechanics.yaml")
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import math
 
-from ..core.component import System
-from ..io.units import to_si
+from dcsim.core.component import System
+from dcsim.foundations.units import to_si
 
 
 def build_ls(machine) -> System:
-    from .excavator import _comp, _resolve
+    from dcsim.machines.excavator import _comp, _resolve
 
     cfg = machine.data.get("ls") or {}
     where = f"{machine.path}: ls"

@@ -1,7 +1,7 @@
 """Plots of a diagnosis: where the residuals are (residuals.png) and the gap before and after (before_after.png)."""
 from __future__ import annotations
 
-from . import use_headless_backend
+from dcsim.plots import use_headless_backend
 
 use_headless_backend()  # Agg for the CLI, the inline backend left alone in Jupyter
 import matplotlib.pyplot as plt  # noqa: E402
@@ -71,7 +71,7 @@ def plot_residuals(data, E, gap, regions: dict, path, E_after=None):
 
 def _file_unit(data, name):
     """The unit the record uses for `name` (mm, bar, ...), so the plots read like the data."""
-    from ..io.units import factor
+    from dcsim.foundations.units import factor
 
     unit = data.file_units.get(name) or data.units[name]
     try:

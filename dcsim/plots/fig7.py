@@ -1,7 +1,7 @@
 """The paper's Fig. 7: LS system and LS pressure; P_e and P of the LS system; P_e and P of the DC system."""
 from __future__ import annotations
 
-from . import finish, use_headless_backend
+from dcsim.plots import finish, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402

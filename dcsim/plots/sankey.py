@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 import textwrap
 
-from . import finish, use_headless_backend
+from dcsim.plots import finish, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402

@@ -1,7 +1,7 @@
 """Plots of the low-pressure source sizing: the Pareto front and the line pressure, collocation against IDAS."""
 from __future__ import annotations
 
-from . import finish, use_headless_backend
+from dcsim.plots import finish, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402

@@ -8,13 +8,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from . import finish, use_headless_backend
+from dcsim.plots import finish, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from ..io.units import to_display  # noqa: E402
+from dcsim.foundations.units import to_display  # noqa: E402
 
 MAX_SERIES = 16
 
@@ -128,7 +128,7 @@ def standard_plots(sol, out: Path) -> list[Path]:
         plot_motion(sol, out / "motion.png"),
         plot_power_terms(sol, out / "power.png"),
     ]
-    from .sankey import sankey_plot
+    from dcsim.plots.sankey import sankey_plot
 
     made.append(sankey_plot(sol.ledger(), out / "sankey.png", title=f"Energy flow: {sol.dae.name}"))
     return [m for m in made if m is not None]

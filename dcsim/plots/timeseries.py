@@ -1,12 +1,12 @@
 """Time plots in display units (bar, L/min, kW), one axis per unit."""
 from __future__ import annotations
 
-from . import use_headless_backend
+from dcsim.plots import use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ..io.units import to_display  # noqa: E402
+from dcsim.foundations.units import to_display  # noqa: E402
 
 
 # what a display unit measures, for axis labels such as 'pressure [bar]'

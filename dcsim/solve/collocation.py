@@ -36,8 +36,8 @@ from dataclasses import dataclass, field
 import casadi as cs
 import numpy as np
 
-from ..core.assembly import DAE
-from ..core.component import ModelError, nearest
+from dcsim.core.assembly import DAE
+from dcsim.core.component import ModelError, nearest
 
 # mumps_permuting_scaling = 0: the closed-valve tails of the smooth laws (smooth_pos) leave Jacobian entries of
 # 1e-70 and less; MUMPS's default maximum-transversal permutation/scaling (ICNTL(6) = 7) then produces delayed
@@ -647,13 +647,13 @@ class Collocation:
 
     def _simulator(self):
         if self._sim is None:
-            from .simulate import Simulator
+            from dcsim.solve.simulate import Simulator
             self._sim = Simulator(self.dae)
         return self._sim
 
     def _simulate_guess(self):
         """An IDAS run over the grid from the guessed x0 with the guessed parameters (None when impossible)."""
-        from .simulate import SimulationError
+        from dcsim.solve.simulate import SimulationError
         dt = np.diff(self.t_grid)
         if not np.allclose(dt, dt[0], rtol=1e-9, atol=0):
             return None
@@ -870,7 +870,7 @@ def _points(dae, src, n_points, params):
             out.append((float(t[k]), xs, zs, u2, pk))
         return out
     if isinstance(src, dict):  # one operating point {name: SI} of states (algebraics solved if not given)
-        from .simulate import Simulator
+        from dcsim.solve.simulate import Simulator
         p = dae.p_values(params)
         xs = np.array(dae.start_fun(p)).ravel() / dae.x_nom
         for n, v in src.items():

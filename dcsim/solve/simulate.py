@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import casadi as cs
 import numpy as np
 
-from ..core.assembly import DAE
-from .solution import Solution
+from dcsim.core.assembly import DAE
+from dcsim.solve.solution import Solution
 
 
 class SimulationError(RuntimeError):

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.component import nearest
-from ..io.units import to_display
+from dcsim.core.component import nearest
+from dcsim.foundations.units import to_display
 
 
 class Solution:
@@ -64,7 +64,7 @@ class Solution:
         closure_rel = (in - out - losses - stored) / gross input, where the gross input integrates |P_in| so that
         a cycle that recovers energy (net input near zero) still has a meaningful scale.
         """
-        from ..analysis.ledger import ledger_from_terms
+        from dcsim.core.ledger import ledger_from_terms
 
         gross_in = float(self._Q[-1, -1]) if len(self._Q) else 0.0
         return ledger_from_terms([(pt, float(e[-1])) for pt, e in self.energy_terms()], gross_in)
@@ -87,7 +87,7 @@ class Solution:
 
     def plot(self, names, path=None, title=None, ax=None):
         """Plot variables against time in display units; several names with the same unit share an axis."""
-        from ..plots.timeseries import plot_signals
+        from dcsim.plots.timeseries import plot_signals
 
         return plot_signals(self, names, path=path, title=title, ax=ax)
 

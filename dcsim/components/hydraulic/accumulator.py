@@ -30,9 +30,9 @@ Design variables: V0 and p0 (bounds in the model's `design:` mapping, e.g. acc.V
 """
 from __future__ import annotations
 
-from ...core.component import Component, Param
-from ...core.ports import HYDRAULIC
-from .. import smooth
+from dcsim.core.component import Component, Param
+from dcsim.core.ports import HYDRAULIC
+from dcsim.core import smooth
 
 
 class Accumulator(Component):

@@ -5,10 +5,10 @@ with a non-vanishing conductance. Flow through a port is positive into the compo
 """
 from __future__ import annotations
 
-from ...core.component import Component, Param
-from ...core.ports import HYDRAULIC, ROTATIONAL
-from .. import smooth
-from ..fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus
+from dcsim.core.component import Component, Param
+from dcsim.core.ports import HYDRAULIC, ROTATIONAL
+from dcsim.core import smooth
+from dcsim.components.fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus
 
 
 class Volume(Component):

@@ -32,10 +32,10 @@ Energy: the shaft torque M = eps V dp + M_SCP (the ShaftSpeed counts the input),
 """
 from __future__ import annotations
 
-from ...core.component import Component, Option, Param
-from ...core.ports import HYDRAULIC, ROTATIONAL
-from ...losses.pump_map import similarity_scale
-from .. import smooth
+from dcsim.core.component import Component, Option, Param
+from dcsim.core.ports import HYDRAULIC, ROTATIONAL
+from dcsim.losses.pump_map import similarity_scale
+from dcsim.core import smooth
 
 
 class ChargePump(Component):

@@ -31,10 +31,10 @@ from __future__ import annotations
 
 import math
 
-from ...core.component import Component, Option, Param
-from ...core.ports import HYDRAULIC, SIGNAL, TRANSLATIONAL
-from .. import smooth
-from ..fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus
+from dcsim.core.component import Component, Option, Param
+from dcsim.core.ports import HYDRAULIC, SIGNAL, TRANSLATIONAL
+from dcsim.core import smooth
+from dcsim.components.fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus
 
 
 class DifferentialCylinder(Component):
@@ -121,7 +121,7 @@ class DifferentialCylinder(Component):
         """Friction force F_R on the piston against positive v [N] (Eq. 4 smoothed by Eq. 5)."""
         if self.opt("friction") == "none":
             return 0.0
-        from ...losses.friction import stribeck_smooth
+        from dcsim.losses.friction import stribeck_smooth
 
         return stribeck_smooth(v, self.par("f_v"), self.par("F_C"), self.par("F_H"), self.par("c_H"),
                                self.par("gamma"))  # Eq. 4 + 5
@@ -132,7 +132,7 @@ class DifferentialCylinder(Component):
             return 0.0
         if self.opt("leakage") == "laminar":
             return self.par("G_leak") * (pA - pB)
-        from ...losses.friction import gap_height, gap_leakage
+        from dcsim.losses.friction import gap_height, gap_leakage
 
         d_K, l_G, mu = self.par("d_K"), self.par("l_G"), self.par("mu")
         h = gap_height(self.par("f_v"), d_K, l_G, mu)  # Eq. 6

@@ -27,9 +27,9 @@ from __future__ import annotations
 
 import math
 
-from ...core.component import Component, Option, Param
-from ...core.ports import HYDRAULIC
-from .. import smooth
+from dcsim.core.component import Component, Option, Param
+from dcsim.core.ports import HYDRAULIC
+from dcsim.core import smooth
 
 BLASIUS_K = (0.316 / 64.0) ** 4  # (lambda_turb / lambda_lam)^4 = BLASIUS_K Re^3
 

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import math
 
-from ...core.component import Component, Option, Param
-from ...core.ports import HYDRAULIC, ROTATIONAL, SIGNAL
-from .. import smooth
-from .pump_losses import pump_loss_terms
+from dcsim.core.component import Component, Option, Param
+from dcsim.core.ports import HYDRAULIC, ROTATIONAL, SIGNAL
+from dcsim.core import smooth
+from dcsim.components.hydraulic.pump_losses import pump_loss_terms
 
 
 class ServoPump(Component):

@@ -15,7 +15,7 @@ Used by ServoPump (pump.py) and LSPump (load_sensing.py).
 """
 from __future__ import annotations
 
-from ...core.component import ModelError
+from dcsim.core.component import ModelError
 
 _CACHE: dict = {}
 
@@ -24,7 +24,7 @@ def load_pump_map(path, V_max: float):
     """The PumpLossMap of file `path` scaled to V_max [m3/rad] (cached per file, modification time and size)."""
     from pathlib import Path
 
-    from ...losses.pump_map import PumpLossMap
+    from dcsim.losses.pump_map import PumpLossMap
 
     p = Path(path)
     if not p.exists():

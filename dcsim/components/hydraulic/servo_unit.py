@@ -8,10 +8,10 @@ controller. The children are made once, so their parameters can be changed like 
 """
 from __future__ import annotations
 
-from ...core.component import Component, ModelError, Option
-from .basic import Volume
-from .pump import ServoPump
-from .valves import PilotCheckValve, ReliefValve
+from dcsim.core.component import Component, ModelError, Option
+from dcsim.components.hydraulic.basic import Volume
+from dcsim.components.hydraulic.pump import ServoPump
+from dcsim.components.hydraulic.valves import PilotCheckValve, ReliefValve
 
 
 class ServoPumpUnit(Component):

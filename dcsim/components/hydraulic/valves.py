@@ -6,9 +6,9 @@ polynomial characteristic of a YAML file, Eq. 11 / Fig. 6). Flow is positive fro
 """
 from __future__ import annotations
 
-from ...core.component import Component, Option, Param
-from ...core.ports import HYDRAULIC
-from .. import smooth
+from dcsim.core.component import Component, Option, Param
+from dcsim.core.ports import HYDRAULIC
+from dcsim.core import smooth
 
 
 class PilotCheckValve(Component):
@@ -53,7 +53,7 @@ class PilotCheckValve(Component):
         G, p_open, w = self.par("G"), self.par("p_open"), self.par("width")
         if self.opt("characteristic") == "linear":
             return G * smooth.smooth_pos(dp - p_open, w), G * dp
-        from ...losses.check_valve import CheckValveCurve
+        from dcsim.losses.check_valve import CheckValveCurve
 
         cv = CheckValveCurve.from_yaml(self.opt("data"))
         T = self.value("T")  # a number: the curve's coefficients are interpolated at build time

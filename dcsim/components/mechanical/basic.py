@@ -1,8 +1,8 @@
 """Translational mechanics: a mass with gravity and an external load, a position sensor."""
 from __future__ import annotations
 
-from ...core.component import Component, Param
-from ...core.ports import SIGNAL, TRANSLATIONAL
+from dcsim.core.component import Component, Param
+from dcsim.core.ports import SIGNAL, TRANSLATIONAL
 
 
 class Mass(Component):

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import casadi as cs
 
-from ...core.component import REQUIRED, Component, Option, Param
-from ...core.ports import TRANSLATIONAL
+from dcsim.core.component import REQUIRED, Component, Option, Param
+from dcsim.core.ports import TRANSLATIONAL
 
 
 class PlanarLinkage(Component):
@@ -25,7 +25,7 @@ class PlanarLinkage(Component):
     @property
     def mechanics(self):
         if getattr(self, "_mech_path", None) != self.opt("mechanics"):
-            from ...machines.excavator_geometry import load_mechanics
+            from dcsim.machines.excavator_geometry import load_mechanics
 
             self._mech = load_mechanics(self.opt("mechanics"))
             self._mech_path = self.opt("mechanics")

@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from ..io.units import to_si
+from dcsim.foundations.units import to_si
 
 
 @dataclass

@@ -3,14 +3,12 @@ every weight, as `dcsim size` runs them. Aim: the excavator lift under 2 minutes
 from __future__ import annotations
 
 import time
-from pathlib import Path
-
-ROOT = Path(__file__).resolve().parents[2]
+from dcsim.foundations.resources import ROOT
 
 
 def bench_sizing(models=("models/sizing_rig.yaml", "models/test_rig_4q.yaml", "models/excavator.yaml")) -> list[dict]:
-    from ..api import load_model
-    from .sizing import SizingError, size
+    from dcsim.api import load_model
+    from dcsim.studies.sizing.workflow import SizingError, size
 
     out = []
     for path in models:

@@ -1,7 +1,7 @@
 """Diagnosis: where a model and a measured record disagree, which physical effect is missing, and how much of the
 gap it closes.
 
-    from dcsim.analysis.diagnosis import diagnose
+    from dcsim.studies.diagnosis.workflow import diagnose
     report = diagnose("models/diagnosis_rig.yaml", "data/diagnosis/record.csv", out_dir="results/diag")
 
 Workflow (`dcsim diagnose MODEL --data DATA.csv [--out DIR] [--max-effects N]`):
@@ -66,15 +66,16 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..api import Model
-from ..core.component import Component, ModelError, nearest
-from ..cycles.cycle import Cycle
-from ..cycles.signals import Samples
-from ..io.measured import MeasuredData, read_measured, write_measured
-from ..io.units import UnitError, factor
-from ..solve.search import golden_section
-from ..solve.simulate import SimulationError
-from .diagnosis_effects import EFFECTS, Effect, FitParam, value_from_magnitude
+from dcsim.api import Model
+from dcsim.foundations import resources
+from dcsim.core.component import Component, ModelError, nearest, walk
+from dcsim.cycles.cycle import Cycle
+from dcsim.cycles.signals import Samples
+from dcsim.io.measured import MeasuredData, read_measured, write_measured
+from dcsim.foundations.units import UnitError, factor
+from dcsim.solve.search import golden_section
+from dcsim.solve.simulate import SimulationError
+from dcsim.studies.diagnosis.effects import EFFECTS, Effect, FitParam, value_from_magnitude
 
 SIG_MARGIN = 10.0  # BIC units: "very strong" evidence (Kass & Raftery)
 AMBIG_MARGIN = 10.0  # two candidates closer than this are not told apart by the record
@@ -83,7 +84,7 @@ EXPLAINED_SHARE = 0.7  # share of the excess chi^2 an explaining effect removes
 HOLDOUT_BLOCK = 0.05  # s; every third block is held out of the fit (short: a valve event lasts 0.1-0.3 s)
 N_FULL = 3  # candidates fitted fully after screening
 LOWPASS_S = 0.3  # s, moving average of the residuals in the first stage of a multimodal fit
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = resources.ROOT
 DEFAULT_MODEL = ROOT / "models" / "diagnosis_rig.yaml"
 DEFAULT_CYCLE = ROOT / "cycles" / "diagnosis_excitation.yaml"
 
@@ -104,14 +105,8 @@ class DiagnosisError(ValueError):
 
 
 # ============================================================================================ effects on a model
-def _walk(comp: Component):
-    for child in comp.children.values():
-        yield child
-        yield from _walk(child)
-
-
 def components_of(model: Model, class_names) -> list[Component]:
-    return [c for c in _walk(model.system) if type(c).__name__ in class_names]
+    return [c for c in walk(model.system) if type(c).__name__ in class_names]
 
 
 @dataclass
@@ -1105,7 +1100,7 @@ def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=
         elif aug.exists():
             aug.unlink()  # an earlier run's augmented model would contradict this report
         if plots:
-            from ..plots.diagnosis import plot_before_after, plot_residuals
+            from dcsim.plots.diagnosis import plot_before_after, plot_residuals
 
             E_after = current.E if explained else None
             report["files"]["residuals"] = str(plot_residuals(data, fit0.E, gap, reg, out / "residuals.png",

@@ -37,10 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.component import ModelError, nearest
-from ..io.units import to_si
-from ..solve.simulate import SimulationError
-from .sizing_staged import TornSource, cycle_name, first_start, solve_from_starts
+from dcsim.core.component import ModelError, nearest
+from dcsim.foundations.units import to_si
+from dcsim.solve.simulate import SimulationError
+from dcsim.studies.sizing.staged import TornSource, cycle_name, first_start, solve_from_starts
 
 SIZING_DEFAULTS = {
     "line_pressure": "acc.p",
@@ -166,7 +166,7 @@ def _pose(cols, dae, setup: SizingSetup, weight: float):
 def _solve_full(model, cycles, setup: SizingSetup, weight: float, bases, warms):
     """The collocation of the whole model, one transcription per cycle in one NLP; `bases` are the IDAS runs of
     the initial design (their initial states are the problem's, so the steady start is computed once)."""
-    from ..solve.collocation import Collocation
+    from dcsim.solve.collocation import Collocation
 
     cols = []
     for cycle, base, warm in zip(cycles, bases, warms):
@@ -230,7 +230,7 @@ def _binding(res, col, setup: SizingSetup) -> str:
 def _write_failed(out, report: dict):
     """sizing.json of a sizing that gave no design: what is known, marked feasible: false."""
     if out:
-        from ..io.results import write_json
+        from dcsim.io.results import write_json
 
         write_json(Path(out) / "sizing.json", {**report, "feasible": False})
 
@@ -238,7 +238,7 @@ def _write_failed(out, report: dict):
 def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     """Size the low-pressure source on one cycle or several at once (a list: one NLP, the losses summed over
     the cycles, the band kept on each); returns the report (also written to out/sizing.json)."""
-    from ..solve.collocation import mesh_check
+    from dcsim.solve.collocation import mesh_check
 
     setup = SizingSetup.from_model(model)
     weights = list(weights) if weights is not None else setup.weights
@@ -390,12 +390,12 @@ class SizingResult(dict):
         self.bases, self.sols, self.results, self.setup = bases, sols, results, setup
 
     def plot_pareto(self, path=None):
-        from ..plots.sizing import plot_pareto
+        from dcsim.plots.sizing import plot_pareto
 
         return plot_pareto(self["pareto"], path)
 
     def plot_lp_pressure(self, path=None):
-        from ..plots.sizing import plot_lp_pressure
+        from dcsim.plots.sizing import plot_lp_pressure
 
         return plot_lp_pressure(self.results, self.sols, self.bases, self.setup, path, titles=self["cycles"])
 
@@ -437,8 +437,8 @@ def _energy(sol, term):
 
 def write_outputs(report, bases, sols, results, setup, out):
     """sizing.json, pareto.png and lp_pressure.png (one panel per cycle) in `out`."""
-    from ..io.results import write_json
-    from ..plots.sizing import plot_lp_pressure, plot_pareto
+    from dcsim.io.results import write_json
+    from dcsim.plots.sizing import plot_lp_pressure, plot_pareto
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import yaml
 
-from .core.component import ModelError
+from dcsim.core.component import ModelError
 
 
 def _parse_sets(items) -> dict:
@@ -30,9 +30,9 @@ def _progress(t, t_end):
 
 
 def cmd_run(args) -> int:
-    from .api import Model
-    from .io.results import write_json, write_run
-    from .solve.simulate import SimulationError
+    from dcsim.api import Model
+    from dcsim.io.results import write_json, write_run
+    from dcsim.solve.simulate import SimulationError
 
     model = Model.load(args.model, _parse_sets(args.set), system=args.system)
     cycle = model.resolve_cycle(args.cycle)
@@ -67,7 +67,7 @@ def _print_quadrants(sol):
     needed = ("pump.eps", "cyl.F_hyd", "cv_a.Q", "cv_b.Q", "acc.Q")
     if not all(n in sol for n in needed):
         return
-    from .analysis.quadrants import quadrant_table, quadrant_text
+    from dcsim.studies.quadrants import quadrant_table, quadrant_text
 
     rows = quadrant_table(sol)
     if rows:
@@ -76,9 +76,9 @@ def _print_quadrants(sol):
 
 
 def cmd_check(args) -> int:
-    from .api import Model
+    from dcsim.api import Model
 
-    from .io.model_yaml import load_yaml
+    from dcsim.io.model_yaml import load_yaml
 
     status = 0
     targets = []
@@ -94,7 +94,7 @@ def cmd_check(args) -> int:
         label = f"{path}" + (f" [{system}]" if system else "")
         try:
             if system == "mechanics":
-                from .machines.excavator_geometry import load_mechanics
+                from dcsim.machines.excavator_geometry import load_mechanics
 
                 mech = load_mechanics(path)
                 print(f"OK   {label}: {mech.chain.n} joints, {len(mech.actuator_names)} actuators, start pose inside "
@@ -104,7 +104,7 @@ def cmd_check(args) -> int:
             report = model.check()
             sizing = None
             if "sizing" in model.data and system in (None, "dc"):
-                from .analysis.sizing import describe_sizing
+                from dcsim.studies.sizing.workflow import describe_sizing
 
                 sizing = describe_sizing(model)
         except (ModelError, ValueError) as exc:
@@ -126,7 +126,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_fit(args) -> int:
-    from .losses import fitting
+    from dcsim.losses import fitting
 
     fn = {"pump": fitting.fit_pump_file, "friction": fitting.fit_friction_file,
           "check-valve": fitting.fit_check_valve_file}[args.kind]
@@ -140,7 +140,7 @@ def cmd_fit(args) -> int:
     if args.kind == "pump" and args.orders:
         kwargs["orders"] = tuple(int(v) for v in args.orders.split(","))
     if args.kind == "check-valve" and args.p_open is not None:
-        from .io.units import to_si
+        from dcsim.foundations.units import to_si
 
         kwargs["p_open"] = to_si(args.p_open, "Pa")  # fixed, e.g. the spring setting of the data sheet
     report = fn(args.data, out, plot, **kwargs)
@@ -194,7 +194,7 @@ def _extra_commands():
     import importlib.util
 
     found = []
-    for mod in ("dcsim.analysis.compare_cli", "dcsim.analysis.sizing_cli", "dcsim.analysis.diagnose_cli"):
+    for mod in ("dcsim.cli.compare", "dcsim.cli.size", "dcsim.cli.diagnose"):
         if importlib.util.find_spec(mod) is not None:
             found.append(importlib.import_module(mod).register)
     return found

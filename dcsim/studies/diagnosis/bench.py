@@ -1,6 +1,6 @@
 """Benchmark of `dcsim diagnose` for scripts/bench.py: one 20 s test-rig record, the whole library.
 
-    from dcsim.analysis.diagnosis_bench import bench_diagnosis
+    from dcsim.studies.diagnosis.bench import bench_diagnosis
     bench_diagnosis()   # {'wall_s': ..., 'candidates_screened': 10, 'candidates_fitted': 2, ...}
 
 The record is synthetic (models/diagnosis_rig.yaml on cycles/diagnosis_excitation.yaml, run to 20 s: the
@@ -16,7 +16,7 @@ from pathlib import Path
 
 def bench_diagnosis(duration: float = 20.0, dt: float = 0.01, effect: str = "stribeck_friction",
                     workers: int | None = None) -> dict:
-    from .diagnosis import DEFAULT_MODEL, diagnose, make_hidden_effect_record
+    from dcsim.studies.diagnosis.workflow import DEFAULT_MODEL, diagnose, make_hidden_effect_record
 
     with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.component import ModelError
-from ..core.tearing import cuts, record, subsystem
-from ..solve.simulate import SimulationError
+from dcsim.core.component import ModelError
+from dcsim.core.tearing import cuts, record, subsystem
+from dcsim.solve.simulate import SimulationError
 
 
 def cycle_name(cycle) -> str:
@@ -27,7 +27,7 @@ class TornSource:
     """The low-pressure source of a model as a model of its own, driven by a recorded run of the whole model."""
 
     def __init__(self, model, setup):
-        from ..api import Model
+        from dcsim.api import Model
 
         members = setup.source
         model.dae  # noqa: B018 - build the whole model so that its ports exist
@@ -92,7 +92,7 @@ class TornSource:
 
     def collocation(self, run, params: dict, warm, shared=None):
         """The torn source's collocation on the recording of `run` (joining `shared`'s NLP if given)."""
-        from ..solve.collocation import Collocation
+        from dcsim.solve.collocation import Collocation
 
         _, grid, refine, fn = self.inputs(run)
         return Collocation(self.dae, grid, fn, params=params, degree=self.setup.degree, free=self.setup.design,

@@ -18,9 +18,9 @@ def register(sub):
 
 
 def cmd_size(args) -> int:
-    from ..api import Model
-    from ..cli import _parse_sets
-    from .sizing import SizingError, format_report, size_cycles
+    from dcsim.api import Model
+    from dcsim.cli import _parse_sets
+    from dcsim.studies.sizing.workflow import SizingError, format_report, size_cycles
 
     model = Model.load(args.model, _parse_sets(args.set), system=args.system)
     out = Path(args.out or Path("results") / f"{model.name}_sizing")

@@ -6,12 +6,14 @@ from pathlib import Path
 DEFAULT_MODEL = "models/excavator.yaml"
 DEFAULT_CYCLE = "cycles/lift_7m.yaml"
 
+from dcsim.foundations.resources import shipped as shipped_path
+
 
 def shipped(relative: str) -> str:
     """A default file: as given when it exists here, else the one shipped with dcsim's repository."""
     if Path(relative).exists():
         return relative
-    repo = Path(__file__).resolve().parents[2] / relative
+    repo = shipped_path(relative)
     return str(repo) if repo.exists() else relative
 
 
@@ -27,8 +29,8 @@ def register(sub):
 
 
 def cmd_compare(args) -> int:
-    from ..cli import _parse_sets, _progress
-    from .compare import format_table, run_comparison
+    from dcsim.cli import _parse_sets, _progress
+    from dcsim.studies.compare.run import format_table, run_comparison
 
     args.model = args.model or shipped(DEFAULT_MODEL)
     args.cycle = args.cycle or shipped(DEFAULT_CYCLE)

@@ -32,10 +32,10 @@ def register(subparsers):
 
 
 def cmd_diagnose(args) -> int:
-    from ..io.csvdata import DataError
-    from ..io.measured import MeasuredDataWarning
-    from .diagnosis import DiagnosisError, diagnose
-    from .diagnosis_effects import EFFECTS
+    from dcsim.io.csvdata import DataError
+    from dcsim.io.measured import MeasuredDataWarning
+    from dcsim.studies.diagnosis.workflow import DiagnosisError, diagnose
+    from dcsim.studies.diagnosis.effects import EFFECTS
 
     if args.list_effects:
         for e in EFFECTS.values():
