@@ -125,6 +125,11 @@ class Model:
         else:
             comp.set(param, value)  # raises with the nearest valid name
 
+    @property
+    def overrides(self) -> dict:
+        """Every 'comp.param' (parameter or option) set on this model since it was loaded, with its value."""
+        return dict(self._overrides)
+
     def get(self, key: str) -> float:
         comp_path, _, param = key.rpartition(".")
         return self.system[comp_path].values[param]
@@ -181,9 +186,16 @@ class Model:
         return f"<b>{html.escape(self.name)}</b> ({html.escape(self.source)})<table>{rows}</table>"
 
 
-def load_model(path, overrides: dict | None = None, system: str | None = None) -> Model:
-    """Load a model YAML; `system` picks a machine file's variant ('dc' or 'ls' for models/excavator.yaml)."""
-    return Model.load(path, overrides, system)
+def load_model(path, overrides: dict | None = None, system: str | None = None,
+               refuse_machine: str | None = None) -> Model:
+    """Load a model YAML; `system` picks a machine file's variant ('dc' or 'ls' for models/excavator.yaml).
+    refuse_machine: the name of a feature that takes component models only ('the diagnosis'): a machine file
+    (builder:) is then refused with a ModelError that says so."""
+    model = Model.load(path, overrides, system)
+    if refuse_machine and model.machine is not None:
+        raise ModelError(f"{path}: machine files (builder:) are not supported by {refuse_machine} yet; use a "
+                         f"component model YAML")
+    return model
 
 
 __all__ = ["Model", "load_model", "SimulationError", "ModelError", "Cycle"]

@@ -9,7 +9,7 @@
 # x forward, y up. Each link's frame has its origin at the joint it hangs on and its x axis along the chord to the
 # next joint (so the next `joint` is [chord length, 0]); the shovel and clam frames are level (x forward) when their
 # absolute angle is 0. Joint angles q are relative to the parent frame (+ = counter-clockwise when seen with x to the
-# right). Points are [x, y] in the frame of the named body. Loaded by dcsim/machines/excavator_geometry.py.
+# right). Points are [x, y] in the frame of the named body. Loaded by dcsim/io/mechanics.py.
 #
 # Masses include pins, bushings and pipework; cylinder masses (150-350 kg each) are not modelled as separate bodies
 # (their weight acts close to the pivots; lumping them would add < 8 % to the lifted structure). Inertias are about

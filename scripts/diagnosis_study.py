@@ -12,7 +12,7 @@ Prints, and writes to --out (JSON):
   - the false-claim rate: share of clean records where an effect was claimed,
   - the detection rate per effect, magnitude and noise level,
   - the error of the fitted main parameter when the effect was named (median and worst |relative error|).
-Not part of CI (tests/test_diagnosis.py covers one record per effect).
+Not part of CI (tests/studies/test_diagnosis.py covers one record per effect).
 """
 from __future__ import annotations
 
@@ -27,8 +27,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from dcsim.studies.diagnosis.workflow import DEFAULT_CYCLE, DEFAULT_MODEL, diagnose, make_hidden_effect_record  # noqa: E402
-from dcsim.studies.diagnosis.effects import EFFECTS  # noqa: E402
+from dcsim.foundations.parallel import WorkerPool  # noqa: E402
+from dcsim.studies.diagnosis import DEFAULT_CYCLE, DEFAULT_MODEL, EFFECTS, diagnose, make_hidden_effect_record  # noqa: E402
 
 
 def one_case(case: dict) -> dict:
@@ -104,21 +104,18 @@ def main(argv=None):
                     cases.append({**base, "effect": e, "magnitude": m, "noise": n, "seed": 100 * len(cases) + s})
     print(f"{len(cases)} records ({clean} clean), {args.jobs} in parallel", flush=True)
     t0 = time.perf_counter()
-    results = []
-    if args.jobs > 1:
-        import multiprocessing as mp
+    done = []
 
-        with mp.get_context("fork").Pool(args.jobs) as pool:
-            for i, res in enumerate(pool.imap_unordered(one_case, cases), 1):
-                results.append(res)
-                print(f"  [{i}/{len(cases)}] {res['effect']:24s} m {res['magnitude']:<4g} noise {res['noise']:<3g} "
-                      f"-> {res['found']} ({res['wall_s']:.0f} s)", flush=True)
-    else:
-        for i, case in enumerate(cases, 1):
-            res = one_case(case)
-            results.append(res)
-            print(f"  [{i}/{len(cases)}] {res['effect']:24s} m {res['magnitude']:<4g} noise {res['noise']:<3g} -> "
-                  f"{res['found']} ({res['wall_s']:.0f} s)", flush=True)
+    def progress(_i, res):
+        if isinstance(res, BaseException):
+            raise res
+        done.append(res)
+        print(f"  [{len(done)}/{len(cases)}] {res['effect']:24s} m {res['magnitude']:<4g} noise {res['noise']:<3g} -> "
+              f"{res['found']} ({res['wall_s']:.0f} s)", flush=True)
+
+    # one_case lives in this script: the spawned workers import it (main_needed)
+    with WorkerPool(args.jobs, main_needed=True) as pool:
+        results = pool.map(one_case, cases, progress)
     wall = time.perf_counter() - t0
 
     text, matrix = table(results, effects)

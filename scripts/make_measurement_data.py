@@ -4,7 +4,7 @@ No measured data of Rahmfeld & Ivantysynova is public. This script writes, into 
     pump_map_10cc.csv            servo pump losses, ISO 4409 style grid (McCandlish-Dorey / Wilson type model)
     friction_cylinder_100kN.csv  cylinder friction test, raw Eq. 3 signals around a Stribeck curve
     check_valve_NG10.csv         pilot operated check valve dp(Q), ISO 4411 style, both directions
-and then runs the three fits (dcsim.losses.fitting) to write the YAML parameter files models include and the
+and then runs the three fits (dcsim.studies.fitting) to write the YAML parameter files models include and the
 plots in data/figures/. Each CSV starts with a comment block naming the generating model, its parameters, the
 noise and the seed. Usage: python scripts/make_measurement_data.py  (from anywhere; paths are repo relative).
 """
@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from dcsim.io.csvdata import write_csv  # noqa: E402
-from dcsim.losses import fitting  # noqa: E402
+from dcsim.studies import fitting  # noqa: E402
 
 SEED = 20240611
 SWAP_IN = ("Real {norm} measurements written in this format (same column names, any units of the same dimension) "

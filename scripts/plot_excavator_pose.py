@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from dcsim.machines.excavator_geometry import DEFAULT_YAML, load_mechanics  # noqa: E402
+from dcsim.io.mechanics import DEFAULT_YAML, load_mechanics  # noqa: E402
 from dcsim.machines.task_space import inverse_kinematics, lift_path  # noqa: E402
 
 # Drawing only: beam half-depth of each arm link [m], and outline points (body frame) of the shovel and its clam.

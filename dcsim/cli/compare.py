@@ -1,12 +1,13 @@
-"""`dcsim compare`: the paper's LS against DC comparison (registered by dcsim/cli.py)."""
+"""`dcsim compare [MODEL] [--cycle C]`: the paper's LS against DC comparison."""
 from __future__ import annotations
 
 from pathlib import Path
 
+from dcsim.cli.common import parse_sets, progress
+from dcsim.foundations.resources import shipped as shipped_path
+
 DEFAULT_MODEL = "models/excavator.yaml"
 DEFAULT_CYCLE = "cycles/lift_7m.yaml"
-
-from dcsim.foundations.resources import shipped as shipped_path
 
 
 def shipped(relative: str) -> str:
@@ -29,13 +30,12 @@ def register(sub):
 
 
 def cmd_compare(args) -> int:
-    from dcsim.cli import _parse_sets, _progress
     from dcsim.studies.compare.run import format_table, run_comparison
 
     args.model = args.model or shipped(DEFAULT_MODEL)
     args.cycle = args.cycle or shipped(DEFAULT_CYCLE)
     print(f"dcsim compare: {args.model} on {args.cycle} -> {args.out}/")
-    c = run_comparison(args.model, args.cycle, args.out, None if args.quiet else _progress, _parse_sets(args.set))
+    c = run_comparison(args.model, args.cycle, args.out, None if args.quiet else progress, parse_sets(args.set))
     print(format_table(c))
     out = Path(args.out)
     print(f"wrote {out}/comparison.json, {out}/fig7.png, {out}/ls/, {out}/dc/")

@@ -1,4 +1,4 @@
-"""`dcsim diagnose MODEL --data DATA.csv [--out DIR] [--max-effects N]`: registered by dcsim.cli._extra_commands."""
+"""`dcsim diagnose MODEL --data DATA.csv [--out DIR] [--max-effects N]`: name and fit a missing effect."""
 from __future__ import annotations
 
 import sys
@@ -34,8 +34,7 @@ def register(subparsers):
 def cmd_diagnose(args) -> int:
     from dcsim.io.csvdata import DataError
     from dcsim.io.measured import MeasuredDataWarning
-    from dcsim.studies.diagnosis.workflow import DiagnosisError, diagnose
-    from dcsim.studies.diagnosis.effects import EFFECTS
+    from dcsim.studies.diagnosis import EFFECTS, DiagnosisError, diagnose
 
     if args.list_effects:
         for e in EFFECTS.values():

@@ -1,8 +1,10 @@
-"""`dcsim size`: size the charge pump and accumulator by optimal control (registered by dcsim/cli.py)."""
+"""`dcsim size MODEL [--cycle C ...]`: size the charge pump and accumulator by optimal control."""
 from __future__ import annotations
 
 import sys
 from pathlib import Path
+
+from dcsim.cli.common import parse_sets
 
 
 def register(sub):
@@ -19,10 +21,9 @@ def register(sub):
 
 def cmd_size(args) -> int:
     from dcsim.api import Model
-    from dcsim.cli import _parse_sets
-    from dcsim.studies.sizing.workflow import SizingError, format_report, size_cycles
+    from dcsim.studies.sizing import SizingError, format_report, size_cycles
 
-    model = Model.load(args.model, _parse_sets(args.set), system=args.system)
+    model = Model.load(args.model, parse_sets(args.set), system=args.system)
     out = Path(args.out or Path("results") / f"{model.name}_sizing")
     weights = [float(w) for w in args.weights.split(",")] if args.weights else None
     print(f"dcsim size: {args.model} on {', '.join(args.cycle or ['the model cycle'])} -> {out}/")

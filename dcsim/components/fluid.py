@@ -2,12 +2,17 @@
 
 Viscosity follows the Ubbelohde-Walther relation used in ASTM D341, log10(log10(nu + 0.7)) = A - B log10(T), fitted
 through two kinematic viscosities (by default ISO VG 46: 46 cSt at 40 degC and 6.8 cSt at 100 degC). This is the
-one place where fluid properties are defined; components receive beta, rho and mu as parameters.
+one place where fluid properties are defined: components declare them as parameters through `fluid_param()`,
+whose defaults are those of `Fluid()`, and a model's `fluid:` mapping overrides them (io.model_yaml).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
+
+from dcsim.core import smooth
+from dcsim.core.component import REQUIRED, Option, Param
 
 
 @dataclass
@@ -41,28 +46,39 @@ class Fluid:
         return {"beta": self.beta, "rho": self.rho, "mu": self.mu(), "T": self.T}
 
 
+# ------------------------------------------------------------------------------------------- fluid parameters
+# The parameters a component declares for the oil it holds, with Fluid()'s values as defaults (the keys of
+# Fluid.defaults(), which the model loader fills in from the model's fluid).
+_FLUID_UNITS = {"beta": "Pa", "rho": "kg/m3", "mu": "Pa*s", "T": "K"}
+_FLUID_DOCS = {"beta": "effective bulk modulus of oil and hoses", "rho": "oil density",
+               "mu": "dynamic oil viscosity", "T": "oil temperature"}
+_FLUID_BOUNDS = {"beta": (1e6, None), "rho": None, "mu": (1e-6, None), "T": None}
+FLUID_PARAMS = {name: Param(_FLUID_UNITS[name], value, _FLUID_DOCS[name], _FLUID_BOUNDS[name])
+                for name, value in Fluid().defaults().items()}
+
+
+def fluid_param(name: str, doc: str | None = None, required: bool = False) -> Param:
+    """The fluid parameter `name` ('beta', 'rho', 'mu', 'T') of FLUID_PARAMS, with the component's own `doc` (what
+    the property is used for there); `required` drops the default, so a model must give the value."""
+    base = FLUID_PARAMS[name]
+    return dataclasses.replace(base, doc=doc or base.doc, default=REQUIRED if required else base.default)
+
+
 # ----------------------------------------------------------------------------------------------- bulk modulus
 # Option and parameters that a component with compressible oil volumes (Volume, DifferentialCylinder) adds to its
 # own `options` / `params`, so that every such component offers the same choice under the same names.
 P_ATM = 101325.0  # Pa, the absolute pressure at which the air fraction x_air is given
 
-def _bulk_declarations():
-    from dcsim.core.component import Option, Param
-
-    option = {"bulk_modulus": Option("constant", "oil bulk modulus: 'constant' beta, or 'entrained_air' (beta "
-                                     "falls at low pressure with the air fraction x_air)",
-                                     ("constant", "entrained_air"))}
-    params = {
-        "x_air": Param("1", 0.0, "entrained (undissolved) air volume fraction at atmospheric pressure "
-                                 "(bulk_modulus: entrained_air)", bounds=(0.0, 0.5)),
-        "n_air": Param("1", 1.0, "polytropic exponent of the air bubbles: 1 isothermal .. 1.4 adiabatic",
-                       bounds=(1.0, 1.4)),
-        "p_atm": Param("Pa", P_ATM, "atmospheric pressure (model pressures are gauge)"),
-    }
-    return option, params
-
-
-BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS = _bulk_declarations()
+BULK_MODULUS_OPTION = {"bulk_modulus": Option("constant", "oil bulk modulus: 'constant' beta, or 'entrained_air' "
+                                              "(beta falls at low pressure with the air fraction x_air)",
+                                              ("constant", "entrained_air"))}
+BULK_MODULUS_PARAMS = {
+    "x_air": Param("1", 0.0, "entrained (undissolved) air volume fraction at atmospheric pressure "
+                             "(bulk_modulus: entrained_air)", bounds=(0.0, 0.5)),
+    "n_air": Param("1", 1.0, "polytropic exponent of the air bubbles: 1 isothermal .. 1.4 adiabatic",
+                   bounds=(1.0, 1.4)),
+    "p_atm": Param("Pa", P_ATM, "atmospheric pressure (model pressures are gauge)"),
+}
 
 
 def bulk_modulus_entrained_air(p, beta_L, x_air, n_air=1.0, p_atm=P_ATM, p_abs_min=0.05e5):
@@ -79,8 +95,6 @@ def bulk_modulus_entrained_air(p, beta_L, x_air, n_air=1.0, p_atm=P_ATM, p_abs_m
     pressure p_abs = p + p_atm is kept above p_abs_min by a smooth max (a cavitating node would otherwise divide by
     zero); x_air = 0 gives beta_L exactly.
     """
-    from dcsim.core import smooth
-
     p_abs = smooth.smooth_max(p + p_atm, p_abs_min, 0.2 * p_abs_min)
     x_r = x_air / (1.0 - x_air)
     R = x_r * (p_atm / p_abs) ** (1.0 / n_air)

@@ -3,7 +3,7 @@
 A component subclass lists its parameters (`params`, symbolic, changeable without rebuilding) and options
 (`options`, structural: a file name, a model choice), and in `build()` declares states, algebraic unknowns, inputs,
 ports, equations, outputs and power terms with CasADi SX expressions. Composite components add children and connect
-their ports. The assembler (core/assembly.py) flattens the tree into one DAE.
+their ports. The assembler (core/assembly.py, a list of passes) flattens the tree into one DAE.
 """
 from __future__ import annotations
 
@@ -187,6 +187,11 @@ class Component:
             raise ModelError(f"connect() in '{self.path}' needs at least two ports, got {list(ports)}")
         (self._build_connections if self._building else self.connections).append(ports)
 
+    @property
+    def all_connections(self) -> list[tuple]:
+        """The user's connections and those the last build() made."""
+        return self.connections + self._build_connections
+
     def __getitem__(self, name: str) -> "Component":
         comp = self
         for part in name.split("."):
@@ -323,6 +328,23 @@ class System(Component):
     @property
     def path(self) -> str:
         return ""
+
+
+def build_tree(comp: Component):
+    """Run build() on the component and all its descendants, parents first. Children a previous build() added
+    are dropped and made anew, so a tree can be built again after a structural change."""
+    for name in comp._built_children:
+        comp.children.pop(name, None)
+    before = set(comp.children)
+    comp._reset_declarations()
+    comp._building = True
+    try:
+        comp.build()
+    finally:
+        comp._building = False
+    comp._built_children = [n for n in comp.children if n not in before]
+    for child in comp.children.values():
+        build_tree(child)
 
 
 def walk(comp: Component):

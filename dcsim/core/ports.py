@@ -25,9 +25,6 @@ class Domain:
     across: tuple[Variable, ...]
     through: Variable | None  # None: a signal, connections only equate values
 
-    def across_names(self) -> tuple[str, ...]:
-        return tuple(v.name for v in self.across)
-
 
 HYDRAULIC = Domain("hydraulic", (Variable("p", "Pa", 1e7),), Variable("Q", "m3/s", 1e-3))
 # The position travels with the velocity so that a massless part (a cylinder) can read the stroke of the body

@@ -31,10 +31,6 @@ def sqrt(x):
     return _lib(x).sqrt(x)
 
 
-def log(x):
-    return _lib(x).log(x)
-
-
 def smooth_sign(x, gamma):
     """sign(x) -> tanh(gamma x), the paper's Eq. 5 replacement; 1/gamma is the transition width."""
     return tanh(gamma * x)
@@ -76,26 +72,23 @@ def smooth_step(x, width):
     return 0.5 * (1.0 + tanh(2.2 * x / width))
 
 
+def reg_pow(x, n, width):
+    """Signed power sign(x) |x|^n with a regular core of size `width` (n > 0): x / m^(1 - n), m = sqrt(x^2 + width^2).
+
+    The exponent 1/2 (reg_sqrt, the orifice law) takes sqrt instead of a general power: exact and cheaper."""
+    m = sqrt(x * x + width * width)
+    return x / (sqrt(m) if n == 0.5 else m ** (1.0 - n))
+
+
 def reg_sqrt(x, width):
-    """Signed square root sign(x) sqrt(|x|) with a linear core of size `width` around 0.
+    """Signed square root sign(x) sqrt(|x|) with a linear core of size `width` around 0: reg_pow with n = 1/2.
 
     For |x| >> width it equals sign(x) sqrt(|x|); near zero its slope is finite (1/sqrt(width)), which keeps the
     Jacobian of a turbulent orifice regular at zero pressure drop.
     """
-    return x / sqrt(sqrt(x * x + width * width))
-
-
-def reg_pow(x, n, width):
-    """Signed power sign(x) |x|^n with a regular core of size `width` (n > 0)."""
-    return x * (x * x + width * width) ** ((n - 1.0) / 2.0)
+    return reg_pow(x, 0.5, width)
 
 
 def smooth_clip(x, lo, hi, width):
     """Clip x to [lo, hi] with rounded corners."""
     return smooth_min(smooth_max(x, lo, width), hi, width)
-
-
-def if_else_smooth(x, below, above, width):
-    """Blend from `below` (x << 0) to `above` (x >> 0) over `width`."""
-    s = smooth_step(x, width)
-    return below + s * (above - below)

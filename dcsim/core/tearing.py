@@ -18,9 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dcsim.core.assembly import connection_nodes
-from dcsim.core.component import walk
-from dcsim.core.component import Component, ModelError, System, nearest
+from dcsim.core.component import Component, ModelError, System, nearest, walk
+from dcsim.core.nodes import connection_nodes
 from dcsim.core.ports import Domain
 
 

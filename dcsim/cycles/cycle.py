@@ -5,8 +5,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from dcsim.core.component import ModelError, nearest
-from dcsim.io.model_yaml import load_yaml
 from dcsim.foundations.units import UnitError, to_si
+from dcsim.foundations.yamlfile import load_yaml
 from dcsim.cycles.signals import Signal, parse_signal
 
 CYCLE_KEYS = ("name", "description", "duration", "dt", "signals", "task_space", "notes")
@@ -27,7 +27,7 @@ class Cycle:
     @classmethod
     def from_yaml(cls, path) -> "Cycle":
         path = Path(path)
-        data = load_yaml(path)
+        data = load_yaml(path, ModelError)
         for key in data:
             if key not in CYCLE_KEYS:
                 raise ModelError(f"{path}: unknown key '{key}'{nearest(key, CYCLE_KEYS)}; valid: {', '.join(CYCLE_KEYS)}")

@@ -74,11 +74,8 @@ class WorkerPool:
             import multiprocessing
 
             ctx = multiprocessing.get_context("spawn")
-            with main_not_reimported(self.main_needed):
-                self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
-                                                 initializer=self.initializer, initargs=self.initargs)
-                # start the workers while __main__ is hidden: they are spawned lazily on the first submit
-                self._pool.submit(_noop).result()
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
+                                             initializer=self.initializer, initargs=self.initargs)
         return self._pool
 
     def map(self, task: Callable, items: Iterable, on_result: Callable | None = None) -> list:
@@ -97,7 +94,9 @@ class WorkerPool:
                     on_result(i, results[i])
             return results
         pool = self._start()
-        futures = {pool.submit(task, item): i for i, item in enumerate(items)}
+        # workers are spawned on demand inside submit(): keep __main__ hidden for every one of them
+        with main_not_reimported(self.main_needed):
+            futures = {pool.submit(task, item): i for i, item in enumerate(items)}
         for fut in as_completed(futures):
             i = futures[fut]
             try:
@@ -115,6 +114,3 @@ class WorkerPool:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
 
-
-def _noop():
-    return None

@@ -39,6 +39,7 @@ gives (held at zero), gaps in the time grid, noise levels that had to be estimat
 """
 from __future__ import annotations
 
+import sys
 import warnings as _warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -164,13 +165,6 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
     """Read a measured record. model_units: {variable name: SI unit} of the model (its inputs included);
     model_inputs: the model's input names. Without them only the file's own consistency is checked."""
     path = Path(path)
-    notes: list[str] = []
-
-    def warning(msg):
-        notes.append(msg)
-        if warn:
-            _warnings.warn(msg, MeasuredDataWarning, stacklevel=3)
-
     comments, header, names, body = read_table(path, "time [s],name [unit],...")
     dup = sorted({c for c in names if names.count(c) > 1})
     if dup:
@@ -179,10 +173,50 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
         raise DataError(f"{path}: {len(body)} data rows; a record needs at least 3")
     comment_text = "\n".join(comments)
     spec, side = _read_spec(path, comment_text, sidecar)
+    rec = _Record(path, header, names, body, warn)
+    tname, t = _time_column(rec)
+    model_inputs = list(model_inputs or [])
+    inputs, meas_spec = _classify_columns(rec, spec, tname, model_units, model_inputs)
 
-    def column(name, si_unit, kind="input", nan_ok=False):
-        col = names.index(name)
-        unit = header[col][1]
+    units, file_units, inp, meas = {}, {}, {}, {}
+    for c in inputs:
+        si = model_units[c] if model_units else _si_of(header[names.index(c)][1])
+        inp[c], file_units[c] = rec.column(c, si)
+        units[c] = si
+    for c in meas_spec:
+        si = model_units[c] if model_units else _si_of(header[names.index(c)][1])
+        meas[c], file_units[c] = rec.column(c, si, kind="measurement", nan_ok=allow_missing)
+        units[c] = si
+    noise, source = _noise_levels(rec, t, meas, meas_spec, units)
+    return MeasuredData(path, t, inp, meas, units, file_units, noise, source, comment_text, spec, rec.notes, side)
+
+
+def _warn_the_caller(msg: str):
+    """Issue a MeasuredDataWarning attributed to the first caller outside this module (the caller of
+    read_measured), however deep in here it was found."""
+    frame, level = sys._getframe(0), 1
+    while frame is not None and frame.f_globals.get("__name__") == __name__:
+        frame, level = frame.f_back, level + 1
+    _warnings.warn(msg, MeasuredDataWarning, stacklevel=level)
+
+
+class _Record:
+    """The table of one record being read, and the warnings said about it so far."""
+
+    def __init__(self, path: Path, header, names, body, warn: bool):
+        self.path, self.header, self.names, self.body, self.warn = path, header, names, body, warn
+        self.notes: list[str] = []
+
+    def warning(self, msg: str):
+        self.notes.append(msg)
+        if self.warn:
+            _warn_the_caller(msg)
+
+    def column(self, name, si_unit, kind="input", nan_ok=False):
+        """(SI values, file unit) of one column; kind ('time', 'input', 'measurement') words the errors."""
+        path, body = self.path, self.body
+        col = self.names.index(name)
+        unit = self.header[col][1]
         label = f"column '{name} [{unit}]'"
         if not same_dimension(unit, si_unit):
             raise DataError(f"{path}: {label} has a unit that is unknown or not convertible to {si_unit} "
@@ -196,18 +230,21 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
                                                        else ("" if kind == "time" else
                                                              ": an input must be complete to be replayed")))
         if bad.size:
-            warning(f"{path}: {label}: {bad.size} missing or NaN samples (first at line {body[bad[0]][0]}) are left "
-                    f"out of the comparison")
+            self.warning(f"{path}: {label}: {bad.size} missing or NaN samples (first at line {body[bad[0]][0]}) "
+                         f"are left out of the comparison")
         try:
             return convert(values, unit, si_unit), unit
         except UnitError as exc:
             raise DataError(f"{path}: {label}: {exc}") from exc
 
-    # ---- time
+
+def _time_column(rec: _Record):
+    """(name, SI values) of the time column, which must increase strictly; gaps in the grid are a warning."""
+    path, names, body = rec.path, rec.names, rec.body
     tname = next((c for c in ("time", "t") if c in names), None)
     if tname is None:
         raise DataError(f"{path}: no time column (expected a column 'time [s]'); columns: {', '.join(names)}")
-    t, _ = column(tname, "s", kind="time")
+    t, _ = rec.column(tname, "s", kind="time")
     dt = np.diff(t)
     if np.any(dt <= 0):
         i = int(np.flatnonzero(dt <= 0)[0])
@@ -217,13 +254,16 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
     gaps = np.flatnonzero(dt > 1.5 * med)
     if gaps.size:
         where = ", ".join(f"{t[i]:.4g}-{t[i + 1]:.4g} s" for i in gaps[:5])
-        warning(f"{path}: column '{tname}': {gaps.size} gap(s) in the time grid (median step {med:.4g} s): {where}"
-                f"{' ...' if gaps.size > 5 else ''}; inputs are interpolated linearly across a gap and no residuals "
-                f"are computed inside it")
+        rec.warning(f"{path}: column '{tname}': {gaps.size} gap(s) in the time grid (median step {med:.4g} s): "
+                    f"{where}{' ...' if gaps.size > 5 else ''}; inputs are interpolated linearly across a gap and "
+                    f"no residuals are computed inside it")
+    return tname, t
 
-    # ---- classification
+
+def _classify_columns(rec: _Record, spec: dict, tname: str, model_units: dict | None, model_inputs: list):
+    """(input names, {measurement name: noise as given or None}) from the declarations, else from the model."""
+    path, names = rec.path, rec.names
     others = [c for c in names if c != tname]
-    model_inputs = list(model_inputs or [])
     if spec:
         inputs = spec["inputs"]
         meas_spec = spec["measurements"]
@@ -238,8 +278,8 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
             raise DataError(f"{path}: column '{sorted(both)[0]}' is declared both as input and as measurement ({src})")
         for c in others:
             if c not in inputs and c not in meas_spec and c not in ignore:
-                warning(f"{path}: column '{c}' is neither an input nor a measurement in {src}: not used "
-                        f"(list it under 'ignore' to silence this)")
+                rec.warning(f"{path}: column '{c}' is neither an input nor a measurement in {src}: not used "
+                            f"(list it under 'ignore' to silence this)")
     else:
         if model_units is None:
             raise DataError(f"{path}: no sidecar {sidecar_path(path).name} and no '# inputs:' / '# measurements:' "
@@ -248,9 +288,9 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
         meas_spec = {c: None for c in others if c in model_units and c not in model_inputs}
         for c in others:
             if c not in inputs and c not in meas_spec:
-                warning(f"{path}: column '{c}' is not a variable of the model{nearest(c, model_units)}: not used")
-        warning(f"{path}: no sidecar {sidecar_path(path).name} and no header declarations: replaying "
-                f"{', '.join(inputs) or 'no inputs'}, comparing {', '.join(meas_spec) or 'nothing'}")
+                rec.warning(f"{path}: column '{c}' is not a variable of the model{nearest(c, model_units)}: not used")
+        rec.warning(f"{path}: no sidecar {sidecar_path(path).name} and no header declarations: replaying "
+                    f"{', '.join(inputs) or 'no inputs'}, comparing {', '.join(meas_spec) or 'nothing'}")
     if model_units is not None:
         for c in inputs:
             if c not in model_inputs:
@@ -262,20 +302,15 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
                                 f"'{c}'{nearest(c, model_units)}")
         for c in model_inputs:
             if c not in inputs:
-                warning(f"{path}: the model input '{c}' is not among the replayed columns: it is held at 0")
+                rec.warning(f"{path}: the model input '{c}' is not among the replayed columns: it is held at 0")
     if not meas_spec:
         raise DataError(f"{path}: no measurement columns to compare")
+    return inputs, meas_spec
 
-    units, file_units, inp, meas = {}, {}, {}, {}
-    for c in inputs:
-        si = model_units[c] if model_units else _si_of(header[names.index(c)][1])
-        inp[c], file_units[c] = column(c, si)
-        units[c] = si
-    for c in meas_spec:
-        si = model_units[c] if model_units else _si_of(header[names.index(c)][1])
-        meas[c], file_units[c] = column(c, si, kind="measurement", nan_ok=allow_missing)
-        units[c] = si
 
+def _noise_levels(rec: _Record, t, meas: dict, meas_spec: dict, units: dict):
+    """({name: noise std (SI)}, {name: 'given' | 'estimated' | 'range/100'}) of every measurement."""
+    path = rec.path
     noise, source = {}, {}
     estimated = []
     for c, raw in meas_spec.items():
@@ -294,12 +329,12 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
             rng = float(np.nanmax(meas[c]) - np.nanmin(meas[c]))
             noise[c] = rng / 100.0 if rng > 0 else 1.0
             source[c] = "range/100"
-            warning(f"{path}: column '{c}': noise level could not be estimated (a flat or quantised signal); using "
-                    f"1 % of its range, {noise[c]:.3g} {units[c]}")
+            rec.warning(f"{path}: column '{c}': noise level could not be estimated (a flat or quantised signal); "
+                        f"using 1 % of its range, {noise[c]:.3g} {units[c]}")
     if estimated:
-        warning(f"{path}: noise of {', '.join(estimated)} not given: estimated from the record's second "
-                f"differences (give 'noise' in the sidecar for a calibrated comparison)")
-    return MeasuredData(path, t, inp, meas, units, file_units, noise, source, comment_text, spec, notes, side)
+        rec.warning(f"{path}: noise of {', '.join(estimated)} not given: estimated from the record's second "
+                    f"differences (give 'noise' in the sidecar for a calibrated comparison)")
+    return noise, source
 
 
 def _si_of(unit: str) -> str:

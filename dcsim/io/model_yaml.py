@@ -17,16 +17,18 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
-
 from dcsim.components import COMPONENT_TYPES
 from dcsim.components.fluid import Fluid
 from dcsim.core.component import ModelError, System, nearest
 from dcsim.foundations.units import UnitError, to_si
+from dcsim.foundations.yamlfile import load_yaml as read_yaml_file
+from dcsim.io.mechanics import load_mechanics
 
 MODEL_KEYS = ("name", "description", "fluid", "include", "components", "connections", "design", "run", "notes",
               "builder", "sizing")
 FLUID_KEYS = {"beta": "Pa", "rho": "kg/m3", "T": "K", "nu_40": "m2/s", "nu_100": "m2/s"}
+# options a model YAML names a file for, which io reads into the object the component takes: (type, option) -> reader
+FILE_OPTIONS = {("PlanarLinkage", "mechanics"): load_mechanics}
 
 
 class YamlError(ModelError):
@@ -34,19 +36,13 @@ class YamlError(ModelError):
 
 
 def load_yaml(path) -> dict:
-    path = Path(path)
-    if not path.exists():
-        raise YamlError(f"{path}: file not found")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise YamlError(f"{path}: not valid YAML: {exc}") from None
-    if not isinstance(data, dict):
-        raise YamlError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
-    return data
+    """The top-level mapping of a YAML file; a missing, unreadable or malformed file is a YamlError."""
+    return read_yaml_file(path, YamlError)
 
 
-def _resolve_paths(value, base: Path):
+def resolve_path(value, base: Path):
+    """A string naming a .yaml/.yml/.csv file, relative to the directory `base`, as an absolute path; other values
+    unchanged."""
     if isinstance(value, str) and value.endswith((".yaml", ".yml", ".csv")):
         return str((base / value).resolve())
     return value
@@ -132,7 +128,13 @@ def build_system(data: dict, path: Path, overrides: dict | None = None) -> Syste
         cls = COMPONENT_TYPES.get(type_name)
         if cls is None:
             raise YamlError(f"{where}.type: unknown component type '{type_name}'{nearest(type_name, COMPONENT_TYPES)}")
-        values = {k: _resolve_paths(v, base) for k, v in entry.items() if k != "type"}
+        values = {k: resolve_path(v, base) for k, v in entry.items() if k != "type"}
+        for (file_type, option), read in FILE_OPTIONS.items():
+            if type_name == file_type and isinstance(values.get(option), str):
+                try:
+                    values[option] = read(values[option])
+                except ValueError as exc:
+                    raise YamlError(f"{where}.{option}: {exc}") from None
         for fk, fv in fluid.defaults().items():
             if fk in cls.params and fk not in values:
                 values[fk] = fv

@@ -1,10 +1,12 @@
 """Results on disk: timeseries.csv, summary.json and the standard plots of a run."""
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
+
+# the one JSON writer (NaN -> null), kept importable from here for the sizing outputs
+from dcsim.foundations.jsonfile import write_json
 
 
 def summary_dict(sol, model_source: str, cycle_source: str) -> dict:
@@ -25,20 +27,6 @@ def summary_dict(sol, model_source: str, cycle_source: str) -> dict:
             "closure_rel": led["closure_rel"],
         },
     }
-
-
-def write_json(path, data):
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    Path(path).write_text(json.dumps(data, indent=2, default=_jsonable))
-    return path
-
-
-def _jsonable(o):
-    if isinstance(o, (np.floating, np.integer)):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)
 
 
 def write_run(sol, out_dir, model_source: str, cycle_source: str, plots=True) -> dict:

@@ -16,25 +16,27 @@ For the DAE the inverse is given in closed form, smooth, for numpy and CasADi:
         linear core |dp| < w_r = reg_width (1 mbar) that keeps it regular at 0 even for b1 = 0; elsewhere |dp|
         is overestimated by w_r^2 / (2 |dp|) (0.2 % of the flow at 2 L/min for the NG10 data).
 The rationalised root 2y/(a + sqrt(a^2 + 4 b y)) is the quadratic's root without the 0/0 of (-a + sqrt(...))/2b.
+
+The fit of the coefficients to measurements and the writing of the curve's YAML are in
+dcsim.studies.fitting.check_valve.
 """
 from __future__ import annotations
 
 import dataclasses
-import itertools
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from dcsim.core.smooth import smooth_pos, smooth_step, sqrt
-from dcsim.io.csvdata import DataError, convert, fit_quality, group_by_temperature, write_yaml
 from dcsim.foundations.units import to_si
+from dcsim.foundations.yamlfile import load_yaml
 
 OPEN_WIDTH = 0.05e5  # Pa
 REG_WIDTH = 100.0  # Pa
-_NAMES = ("p_open", "a1", "a2", "b1", "b2")
-_UNITS = {"p_open": ("Pa", "bar"), "a1": ("Pa*s/m3", "bar/(L/min)"), "a2": ("Pa*s2/m6", "bar/(L/min)^2"),
-          "b1": ("Pa*s/m3", "bar/(L/min)"), "b2": ("Pa*s2/m6", "bar/(L/min)^2")}
+COEFFICIENTS = ("p_open", "a1", "a2", "b1", "b2")
+# (SI unit, unit of the YAML file) of each coefficient
+COEFFICIENT_UNITS = {"p_open": ("Pa", "bar"), "a1": ("Pa*s/m3", "bar/(L/min)"),
+                     "a2": ("Pa*s2/m6", "bar/(L/min)^2"), "b1": ("Pa*s/m3", "bar/(L/min)"),
+                     "b2": ("Pa*s2/m6", "bar/(L/min)^2")}
 
 
 @dataclasses.dataclass
@@ -51,12 +53,12 @@ class CheckValveCurve:
 
     def __post_init__(self):
         self.temperatures = np.atleast_1d(np.asarray(self.temperatures, float))
-        for name in _NAMES:
+        for name in COEFFICIENTS:
             setattr(self, name, np.broadcast_to(np.asarray(getattr(self, name), float), self.temperatures.shape))
 
     def coefficients(self, T) -> dict[str, float]:
         """Coefficients at temperature T [K] (a number), linear in T, clipped to the measured range."""
-        return {n: float(np.interp(T, self.temperatures, getattr(self, n))) for n in _NAMES}
+        return {n: float(np.interp(T, self.temperatures, getattr(self, n))) for n in COEFFICIENTS}
 
     def dp_normal(self, Q, T):
         c = self.coefficients(T)
@@ -79,77 +81,11 @@ class CheckValveCurve:
         mag = sqrt(dp * dp + self.reg_width ** 2)
         return 2.0 * dp / (c["b1"] + sqrt(c["b1"] ** 2 + 4.0 * c["b2"] * mag))
 
-    def to_yaml(self, path, comment: str = "") -> None:
-        doc = {"model": "pilot operated check valve, dp(Q) polynomials per direction (paper Fig. 6), "
-                        "dcsim.losses.check_valve",
-               "source": self.source,
-               "open_width": f"{convert(self.open_width, 'Pa', 'bar'):.6g} bar",
-               "reg_width": f"{convert(self.reg_width, 'Pa', 'bar'):.6g} bar",
-               "temperatures": [f"{convert(T, 'K', 'degC'):.6g} degC" for T in self.temperatures]}
-        for n in _NAMES:
-            si, unit = _UNITS[n]
-            doc[n] = [f"{convert(x, si, unit):.8g} {unit}" for x in getattr(self, n)]
-        write_yaml(path, doc, comment)
-
     @classmethod
     def from_yaml(cls, path) -> "CheckValveCurve":
-        d = yaml.safe_load(Path(path).read_text())
-        coef = {n: [to_si(x, _UNITS[n][0]) for x in d[n]] for n in _NAMES}
+        """The curve a fit wrote (dcsim.studies.fitting.write_check_valve_yaml)."""
+        d = load_yaml(path)
+        coef = {n: [to_si(x, COEFFICIENT_UNITS[n][0]) for x in d[n]] for n in COEFFICIENTS}
         return cls(temperatures=[to_si(T, "K") for T in d["temperatures"]], **coef,
                    open_width=to_si(d.get("open_width", OPEN_WIDTH), "Pa"),
                    reg_width=to_si(d.get("reg_width", REG_WIDTH), "Pa"), source=str(d.get("source", "")))
-
-
-def _lstsq_nonneg(A, y):
-    """Least squares with all coefficients >= 0: try every set of coefficients pinned to 0 (2-3 unknowns)."""
-    best, n = None, A.shape[1]
-    for k in range(n + 1):
-        for free in itertools.combinations(range(n), n - k):
-            coef = np.zeros(n)
-            if free:
-                coef[list(free)] = np.linalg.lstsq(A[:, free], y, rcond=None)[0]
-            if np.all(coef >= 0):
-                cost = float(np.sum((A @ coef - y) ** 2))
-                if best is None or cost < best[0]:
-                    best = (cost, coef)
-    return best[1]  # every feasible candidate is admissible, so the cheapest one is the constrained optimum
-
-
-def fit_check_valve(Q, dp, direction, T, p_open=None, temperatures=None, source=""):
-    """Fit both characteristics per temperature. Q [m3/s], dp [Pa] magnitudes, direction +1 normal / -1 reverse.
-
-    p_open [Pa]: None fits it, a number fixes it. Normal-direction points with Q <= 0 (valve closed) are ignored.
-    Returns (CheckValveCurve, report) with R2/RMS/worst per 'dp_normal' and 'dp_reverse'.
-    """
-    Q, dp, direction, T = np.broadcast_arrays(*(np.asarray(x, float) for x in (Q, dp, direction, T)))
-    Q, dp = np.abs(Q), np.abs(dp)
-    nominal, group = group_by_temperature(T, temperatures)
-    normal, reverse = (direction > 0) & (Q > 0), direction < 0
-    coef = {n: np.zeros(len(nominal)) for n in _NAMES}
-    for m, T_m in enumerate(nominal):
-        at = group == m
-        where = f"at T = {T_m - 273.15:.1f} degC"
-        n_free = 3 if p_open is None else 2
-        for sel, need, label in ((normal & at, n_free, "normal (+1)"), (reverse & at, 2, "reverse (-1)")):
-            if sel.sum() < need + 1:
-                raise DataError(f"{where}: {sel.sum()} points in the {label} direction, need at least {need + 1}")
-        q, y = Q[normal & at], dp[normal & at]
-        if p_open is None:
-            coef["p_open"][m], coef["a1"][m], coef["a2"][m] = _lstsq_nonneg(np.column_stack([q ** 0, q, q * q]), y)
-        else:
-            coef["p_open"][m] = p_open
-            coef["a1"][m], coef["a2"][m] = _lstsq_nonneg(np.column_stack([q, q * q]), y - p_open)
-        q, y = Q[reverse & at], dp[reverse & at]
-        coef["b1"][m], coef["b2"][m] = _lstsq_nonneg(np.column_stack([q, q * q]), y)
-    curve = CheckValveCurve(nominal, **coef, source=source)
-    stats = {}
-    for name, sel, model in (("dp_normal", normal, curve.dp_normal), ("dp_reverse", reverse, curve.dp_reverse)):
-        fitted = np.array([model(q, t) for q, t in zip(Q[sel], T[sel])])
-        stats[name] = fit_quality(dp[sel], fitted, {"Q": Q[sel], "T": T[sel]})
-    report = {"model": "pilot operated check valve dp(Q)", "n_points": int(normal.sum() + reverse.sum()),
-              "n_params": (5 if p_open is None else 4) * len(nominal),
-              **{key: {n: st[key] for n, st in stats.items()} for key in ("R2", "RMS", "worst")},
-              "units": {"dp_normal": "Pa", "dp_reverse": "Pa", "Q": "m3/s", "T": "K"}}
-    if p_open is not None:
-        report["note"] = f"opening pressure fixed at {convert(p_open, 'Pa', 'bar'):.4g} bar"
-    return curve, report

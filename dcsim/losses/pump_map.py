@@ -48,18 +48,18 @@ exponents below are this module's assumption, not theirs:
                                         slower than the size, h ~ lambda^(1/3): larger units leak relatively less,
                                         volumetric loss / ideal flow ~ 1/lambda at corresponding speeds).
     Each loss is the reference map's loss at the corresponding operating point (same eps and dp, omega / lambda).
+
+The least-squares fit of K to measurements and the writing of the map's YAML are in dcsim.studies.fitting.pump.
 """
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from dcsim.core.smooth import smooth_abs, smooth_pos, sqrt
-from dcsim.io.csvdata import DataError, convert, fit_quality, group_by_temperature, write_yaml
 from dcsim.foundations.units import to_si
+from dcsim.foundations.yamlfile import load_yaml
 
 EPS_WIDTH = 0.05  # smoothing of |eps|: 5 % of full displacement, half the smallest setting an ISO 4409 grid holds
 DP_WIDTH = 5e5  # Pa, smoothing of |dp| (5 bar, a quarter of the lowest usual test pressure)
@@ -171,30 +171,10 @@ class PumpLossMap:
             floor_Q=self.floor_Q * lam, floor_M=self.floor_M * lam ** 3,
             source=f"{self.source} | scaled by lambda = {lam:.4g} (Q_S ~ lambda, M_S ~ lambda^3, omega ~ 1/lambda)")
 
-    def to_yaml(self, path, comment: str = "") -> None:
-        q, r, s = self.orders
-        doc = {
-            "model": "pump loss map, Eq. 1 of Rahmfeld & Ivantysynova, symmetric four-quadrant basis "
-                     "(dcsim.losses.pump_map); K is dimensionless, normalised by Q_ref = V_max*omega_ref and "
-                     "M_ref = V_max*dp_ref",
-            "source": self.source,
-            "V_max": _q(self.V_max, "m3/rad", "cm3/rev"),
-            "omega_ref": _q(self.omega_ref, "rad/s", "rpm"),
-            "dp_ref": _q(self.dp_ref, "Pa", "bar"),
-            "orders": {"q": q, "r": r, "s": s},
-            "eps_width": float(self.eps_width),
-            "dp_width": _q(self.dp_width, "Pa", "bar"),
-            "floor_Q": _q(self.floor_Q, "m3/s", "L/min"),
-            "floor_M": _q(self.floor_M, "N*m", "N*m"),
-            "temperatures": [_q(T, "K", "degC") for T in self.temperatures],
-            "K_Q": _round(self.K_Q).tolist(),
-            "K_M": _round(self.K_M).tolist(),
-        }
-        write_yaml(path, doc, comment)
-
     @classmethod
     def from_yaml(cls, path) -> "PumpLossMap":
-        d = yaml.safe_load(Path(path).read_text())
+        """The map a fit wrote (dcsim.studies.fitting.write_pump_map_yaml)."""
+        d = load_yaml(path)
         return cls(V_max=to_si(d["V_max"], "m3/rad"), omega_ref=to_si(d["omega_ref"], "rad/s"),
                    dp_ref=to_si(d["dp_ref"], "Pa"), temperatures=[to_si(T, "K") for T in d["temperatures"]],
                    K_Q=np.array(d["K_Q"], float), K_M=np.array(d["K_M"], float),
@@ -207,54 +187,6 @@ class PumpLossMap:
 def loss_power(Q_S, M_S, dp, omega, dp_width: float = 1e3):
     """Eq. 2, P = Q_S |dp| + M_S omega [W]; |dp| regularised as sqrt(dp^2 + dp_width^2) (error < 0.01 bar)."""
     return Q_S * sqrt(dp * dp + dp_width * dp_width) + M_S * omega  # Eq. 2, with 2 pi n = omega
-
-
-def _q(value: float, si_unit: str, unit: str) -> str:
-    return f"{float(convert(value, si_unit, unit)):.10g} {unit}"
-
-
-def _round(a: np.ndarray) -> np.ndarray:
-    return np.vectorize(lambda x: float(f"{x:.10g}"))(a) if a.size else a
-
-
-def fit_pump_map(eps, omega, dp, T, Q_S_meas, M_S_meas, orders=(3, 2, 2), temperatures=None, *, V_max,
-                 omega_ref=None, dp_ref=None, eps_width=EPS_WIDTH, dp_width=DP_WIDTH, source=""):
-    """Least-squares fit of the Eq. 1 map, one K per temperature (numpy lstsq). All inputs SI arrays.
-
-    V_max [m3/rad] of the measured pump sets Q_ref, M_ref and the floors; omega_ref and dp_ref default to the largest
-    measured speed and |dp|; temperatures [K] default to the distinct measured ones (csvdata.group_by_temperature).
-    Returns (PumpLossMap, report); report = {n_points, n_params, R2, RMS, worst} with entries per 'Q_S' / 'M_S'.
-    """
-    eps, omega, dp, T, Q, M = np.broadcast_arrays(*(np.asarray(x, float) for x in
-                                                    (eps, omega, dp, T, Q_S_meas, M_S_meas)))
-    nominal, group = group_by_temperature(T, temperatures)
-    shape = tuple(n + 1 for n in orders)
-    n_coef = int(np.prod(shape))
-    lmap = PumpLossMap(V_max=V_max, omega_ref=omega_ref or float(np.max(omega)),
-                       dp_ref=dp_ref or float(np.max(np.abs(dp))), temperatures=nominal,
-                       K_Q=np.zeros((len(nominal),) + shape), K_M=np.zeros((len(nominal),) + shape),
-                       eps_width=eps_width, dp_width=dp_width, source=source)
-    A = lmap.design_matrix(eps, omega, dp)
-    for m, T_m in enumerate(nominal):
-        sel = group == m
-        where = f"at T = {T_m - 273.15:.1f} degC"
-        if sel.sum() < n_coef:
-            raise DataError(f"{where}: {sel.sum()} points for {n_coef} coefficients of orders (q, r, s) = "
-                            f"{tuple(orders)}; lower the orders or add measurements")
-        for K, y, ref in ((lmap.K_Q, Q, lmap.Q_ref), (lmap.K_M, M, lmap.M_ref)):
-            coef, _, rank, _ = np.linalg.lstsq(A[sel], y[sel] / ref, rcond=None)
-            if rank < n_coef:
-                raise DataError(f"{where}: the data determine only {rank} of {n_coef} coefficients; orders "
-                                f"(q, r, s) = {tuple(orders)} need more than q distinct displacements, r speeds "
-                                f"and s pressure levels")
-            K[m] = coef.reshape(shape)
-    points = {"eps": eps, "omega": omega, "dp": dp, "T": T}
-    stats = {"Q_S": fit_quality(Q, lmap.flow_loss(eps, omega, dp, T), points),
-             "M_S": fit_quality(M, lmap.torque_loss(eps, omega, dp, T), points)}
-    report = {"model": "pump loss map (Eq. 1)", "n_points": int(eps.size), "n_params": 2 * n_coef * len(nominal),
-              **{key: {q: st[key] for q, st in stats.items()} for key in ("R2", "RMS", "worst")},
-              "units": {"Q_S": "m3/s", "M_S": "N*m", "eps": "1", "omega": "rad/s", "dp": "Pa", "T": "K"}}
-    return lmap, report
 
 
 def similarity_scale(displacement_ratio):

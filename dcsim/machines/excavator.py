@@ -23,33 +23,19 @@ import numpy as np
 from dcsim.components import COMPONENT_TYPES
 from dcsim.components.fluid import Fluid
 from dcsim.components.hydraulic.servo_unit import ServoPumpUnit
-from dcsim.core.component import ModelError, System, nearest
-from dcsim.cycles.signals import Samples
-from dcsim.io.model_yaml import YamlError, parse_fluid
+from dcsim.core.component import System, nearest
+from dcsim.cycles.cycle import Cycle
+from dcsim.cycles.signals import Constant, Samples, parse_signal
 from dcsim.foundations.units import to_si
-from dcsim.machines.excavator_geometry import load_mechanics
+from dcsim.io.mechanics import load_mechanics
+from dcsim.io.model_yaml import YamlError, parse_fluid
+from dcsim.losses.friction import StribeckParams
+from dcsim.machines.common import make_component, resolve_paths
+from dcsim.machines.ls_builder import build_ls
 from dcsim.machines.task_space import LEVEL_SHOVEL, RedundancyRule, inverse_kinematics, lift_path
 
 SECTIONS = ("name", "description", "builder", "mechanics", "fluid", "engine", "drives", "cylinder", "lines", "dc", "ls",
             "fuel", "run", "notes", "_base", "components", "connections", "design", "include", "sizing")
-
-
-def _comp(type_name, name, values, where):
-    try:
-        return COMPONENT_TYPES[type_name](name, **values)
-    except ModelError as exc:
-        raise YamlError(f"{where}: {exc}") from None
-    except KeyError:
-        raise YamlError(f"{where}: component type '{type_name}' is not available") from None
-
-
-def _resolve(values: dict, base: Path) -> dict:
-    out = {}
-    for k, v in (values or {}).items():
-        if isinstance(v, str) and v.endswith((".yaml", ".yml", ".csv")):
-            v = str((base / v).resolve())
-        out[k] = v
-    return out
 
 
 class Excavator:
@@ -87,16 +73,17 @@ class Excavator:
             return (F + p_low * size.area_B) / size.area_A, p_low, F
         return p_low, (p_low * size.area_A - F) / size.area_B, F
 
-    def _cylinder(self, system: System, i: int, name: str, kind: str, p_low: float = 20e5):
+    def add_cylinder(self, system: System, i: int, name: str, kind: str, p_low: float = 20e5):
         size = self.mech.cylinders[i]
         pA0, pB0, _ = self.static_pressures(i, p_low)
         values = {**self.fluid_defaults(("beta",)), "pA0": pA0, "pB0": pB0,
-                  **_resolve(self.data.get("cylinder"), self.base),
-                  **_resolve(self.drives[name].get("cylinder"), self.base)}
+                  **resolve_paths(self.data.get("cylinder"), self.base),
+                  **resolve_paths(self.drives[name].get("cylinder"), self.base)}
         values.update(d_K=size.bore, d_R=size.rod, stroke=size.stroke)
         values.update(self.scaled_friction(values, size.bore))
         x0 = float(self.mech.cylinder_strokes(self.mech.start_pose)[i])
-        return system.add(_comp("DifferentialCylinder", f"{name}_cyl", values, f"{self.path}: cylinder ({name})")), x0
+        cylinder = make_component("DifferentialCylinder", f"{name}_cyl", values, f"{self.path}: cylinder ({name})")
+        return system.add(cylinder), x0
 
     def scaled_friction(self, values: dict, bore: float) -> dict:
         """Stribeck parameters of a measured cylinder (`friction_from`, bore `friction_ref_bore`) for this bore.
@@ -107,8 +94,6 @@ class Excavator:
         ref = values.pop("friction_ref_bore", None)
         if source is None:
             return {}
-        from dcsim.losses.friction import StribeckParams
-
         fit = StribeckParams.from_yaml(source)
         k = bore / to_si(ref, "m")
         return {"friction": "stribeck", "f_v": fit.f_v * k, "F_C": fit.F_C * k, "F_H": fit.F_H * k, "c_H": fit.c_H,
@@ -121,7 +106,8 @@ class Excavator:
         p_static = self.static_pressures(i, 20e5 if kind == "dc" else 1e5)[0 if side == "A" else 1]
         values = {**self.fluid_defaults(("rho", "mu")), "p0": p_static, **(self.data.get("lines") or {}),
                   **(self.drives[drive].get("hose") or {})}
-        line = system.add(_comp("Line", f"{drive}_hose_{side.lower()}", values, f"{self.path}: lines ({drive})"))
+        line = system.add(make_component("Line", f"{drive}_hose_{side.lower()}", values,
+                                         f"{self.path}: lines ({drive})"))
         system.connect(f"{line.name}.B", f"{drive}_cyl.{side}")
         return f"{line.name}.A"
 
@@ -129,13 +115,13 @@ class Excavator:
         d = self.fluid.defaults()
         return {k: d[k] for k in keys}
 
-    def _start_system(self, kind: str) -> System:
+    def start_system(self, kind: str) -> System:
         system = System(f"{self.data.get('name', 'excavator')}_{kind}")
         system.fluid = self.fluid
-        system.add(_comp("ShaftSpeed", "engine", {"n": self.n_engine}, f"{self.path}: engine"))
-        system.add(_comp("PlanarLinkage", "arm", {"mechanics": str(self.base / self.data.get(
-            "mechanics", "excavator_mechanics.yaml")), **self.data.get("arm", {})}, f"{self.path}: mechanics"))
-        system.add(_comp("Tank", "tank", {}, f"{self.path}"))
+        system.add(make_component("ShaftSpeed", "engine", {"n": self.n_engine}, f"{self.path}: engine"))
+        system.add(make_component("PlanarLinkage", "arm", {"mechanics": self.mech, **self.data.get("arm", {})},
+                                  f"{self.path}: mechanics"))
+        system.add(make_component("Tank", "tank", {}, f"{self.path}"))
         return system
 
     def reflected_mass(self, i: int) -> float:
@@ -148,20 +134,20 @@ class Excavator:
     def dc_system(self) -> System:
         cfg = self.data.get("dc") or {}
         where = f"{self.path}: dc"
-        system = self._start_system("dc")
+        system = self.start_system("dc")
         ctrl_cfg = dict(cfg.get("control") or {})
         zeta = ctrl_cfg.pop("zeta", 0.3)
         for i, name in enumerate(self.mech.actuator_names):
             drive = self.drives[name]
-            pump_values = {**_resolve(cfg.get("pump"), self.base), "V_max": drive["V_max"]}
+            pump_values = {**resolve_paths(cfg.get("pump"), self.base), "V_max": drive["V_max"]}
             pA0, pB0, _ = self.static_pressures(i, 20e5)
             port_volume = to_si((cfg.get("unit") or {}).get("port_volume", "0.2 L"), "m3")
             volumes = {f"volume_{s}": {"V": port_volume, "beta": self.fluid.beta, "p0": p0}
                        for s, p0 in (("a", pA0), ("b", pB0))}
             system.add(ServoPumpUnit(f"{name}_unit", pump=pump_values, **volumes,
-                                            check_valve=_resolve(cfg.get("check_valve"), self.base),
-                                            relief=_resolve(cfg.get("relief") or {"p_set": "350 bar"}, self.base)))
-            cyl, x0 = self._cylinder(system, i, name, "dc")
+                                     check_valve=resolve_paths(cfg.get("check_valve"), self.base),
+                                     relief=resolve_paths(cfg.get("relief") or {"p_set": "350 bar"}, self.base)))
+            cyl, x0 = self.add_cylinder(system, i, name, "dc")
             size = self.mech.cylinders[i]
             # K_pf = 2 zeta / sqrt(K_h m): active damping of this drive's oil spring (see PositionController)
             V_A = cyl.values["V_A0"] + size.area_A * x0
@@ -183,8 +169,8 @@ class Excavator:
             ctrl = {"K_pf": K_pf, "tau_pf": tau_pf, "ff_area": "load_side", "F0": F0, **share,
                     **{k: v for k, v in ctrl_cfg.items() if k != "tau_share"}, "A_A": size.area_A, "A_B": size.area_B,
                     "V_max": to_si(drive["V_max"], "m3/rad"), "n": self.n_engine}
-            system.add(_comp("PositionController", f"{name}_ctrl", ctrl, f"{where}.control ({name})"))
-            system.add(_comp("PositionSensor", f"{name}_sensor", {}, where))
+            system.add(make_component("PositionController", f"{name}_ctrl", ctrl, f"{where}.control ({name})"))
+            system.add(make_component("PositionSensor", f"{name}_sensor", {}, where))
             if i == 0:
                 lp = self._low_pressure_line(system, cfg, where)
             system.connect(f"{name}_unit.pump.A", self.hose(system, name, "A"))
@@ -222,10 +208,10 @@ class Excavator:
             type_name = entry.pop("type", None)
             if type_name is None:
                 raise YamlError(f"{where}.low_pressure.{name}: needs a 'type'")
-            values = _resolve(entry, self.base)
+            values = resolve_paths(entry, self.base)
             if "beta" in COMPONENT_TYPES.get(type_name, System).params and "beta" not in values:
                 values["beta"] = self.fluid.beta
-            comp = _comp(type_name, name, values, f"{where}.low_pressure.{name}")
+            comp = make_component(type_name, name, values, f"{where}.low_pressure.{name}")
             if type_name in ("ChargePump", "ReliefValve"):
                 housing.add(comp)
                 path = f"{housing.name}.{name}"
@@ -246,8 +232,6 @@ class Excavator:
 
     # ------------------------------------------------------------------------------------ LS
     def ls_system(self) -> System:
-        from dcsim.machines.ls_builder import build_ls
-
         return build_ls(self)
 
     # ------------------------------------------------------------------------------------ cycles
@@ -321,9 +305,6 @@ class Excavator:
 
         Drives the cycle does not move are held at their start stroke (x_ref constant, v_ref = 0).
         """
-        from dcsim.cycles.cycle import Cycle
-        from dcsim.cycles.signals import Constant, parse_signal
-
         mapping = self.drive_inputs(kind)
         drive_signals: dict = {}
         if cycle.raw.get("task_space"):

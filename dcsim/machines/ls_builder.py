@@ -10,34 +10,34 @@ import math
 
 from dcsim.core.component import System
 from dcsim.foundations.units import to_si
+from dcsim.machines.common import make_component, resolve_paths
 
 
 def build_ls(machine) -> System:
-    from dcsim.machines.excavator import _comp, _resolve
-
+    """The LS System of an Excavator (machines/excavator.py) from its `ls:` section."""
     cfg = machine.data.get("ls") or {}
     where = f"{machine.path}: ls"
-    system = machine._start_system("ls")
+    system = machine.start_system("ls")
     names = machine.mech.actuator_names
     # start near the held state: low sides at tank pressure, the pump a margin above the highest held load
     p_loads = [max(machine.static_pressures(i, 1e5)[:2]) for i in range(len(names))]
     margin = to_si((cfg.get("pump") or {}).get("dp_margin", "20 bar"), "Pa")
     pump = {**machine.fluid_defaults(("beta",)), "p0": max(p_loads) + margin,
-            **_resolve(cfg.get("pump"), machine.base)}
-    system.add(_comp("LSPump", "ls_pump", pump, f"{where}.pump"))
-    system.add(_comp("LSNetwork", "ls_net", {"n": len(names)}, f"{where}"))
-    system.add(_comp("ReliefValve", "main_relief", _resolve(cfg.get("relief") or {"p_set": "350 bar"}, machine.base),
-                     f"{where}.relief"))
+            **resolve_paths(cfg.get("pump"), machine.base)}
+    system.add(make_component("LSPump", "ls_pump", pump, f"{where}.pump"))
+    system.add(make_component("LSNetwork", "ls_net", {"n": len(names)}, f"{where}"))
+    relief = resolve_paths(cfg.get("relief") or {"p_set": "350 bar"}, machine.base)
+    system.add(make_component("ReliefValve", "main_relief", relief, f"{where}.relief"))
     system.connect("engine.flange", "ls_pump.shaft")
     system.connect("tank.A", "ls_pump.S", "main_relief.B")
     system.connect("ls_pump.P", "main_relief.A")
     system.connect("ls_net.out", "ls_pump.LS")
-    section_defaults = _resolve(cfg.get("section"), machine.base)
+    section_defaults = resolve_paths(cfg.get("section"), machine.base)
     fluid = machine.fluid
     for i, name in enumerate(names):
         drive = machine.drives[name]
         size = machine.mech.cylinders[i]
-        sec = {**section_defaults, **_resolve(drive.get("ls_section"), machine.base)}
+        sec = {**section_defaults, **resolve_paths(drive.get("ls_section"), machine.base)}
         dp_comp = to_si(sec.get("dp_comp", "15 bar"), "Pa")
         Cd = float(sec.get("Cd", 0.7))
         u_target = float(sec.pop("u_design", 0.8))
@@ -45,11 +45,11 @@ def build_ls(machine) -> System:
         # meter-in area for the design speed on the piston side at ~80 % opening
         A_max = size.area_A * v_design / (u_target * Cd * math.sqrt(2 * dp_comp / fluid.rho))
         sec.update(A_max=A_max, dp_comp=dp_comp, Cd=Cd, rho=fluid.rho)
-        system.add(_comp("LSValveSection", f"{name}_valve", sec, f"{where}.section ({name})"))
-        system.add(_comp("VelocityToSpool", f"{name}_spool",
-                         {"d_K": size.bore, "d_R": size.rod, "A_max": A_max, "dp_comp": dp_comp, "Cd": Cd,
-                          "rho": fluid.rho}, f"{where}.spool ({name})"))
-        machine._cylinder(system, i, name, "ls", p_low=1e5)
+        system.add(make_component("LSValveSection", f"{name}_valve", sec, f"{where}.section ({name})"))
+        system.add(make_component("VelocityToSpool", f"{name}_spool",
+                                  {"d_K": size.bore, "d_R": size.rod, "A_max": A_max, "dp_comp": dp_comp, "Cd": Cd,
+                                   "rho": fluid.rho}, f"{where}.spool ({name})"))
+        machine.add_cylinder(system, i, name, "ls", p_low=1e5)
         system.connect("ls_pump.P", f"{name}_valve.P")
         system.connect("tank.A", f"{name}_valve.T")
         system.connect(f"{name}_valve.A", machine.hose(system, name, "A", "ls"))
@@ -60,7 +60,7 @@ def build_ls(machine) -> System:
         # anti-cavitation (make-up) check valves from tank into each chamber, as in every mobile valve block:
         # an overrunning or sinking load must not pull a chamber below tank pressure
         for side in ("A", "B"):
-            ac = system.add(_comp("PilotCheckValve", f"{name}_ac_{side.lower()}", {"p_open": 0.3e5},
+            ac = system.add(make_component("PilotCheckValve", f"{name}_ac_{side.lower()}", {"p_open": 0.3e5},
                                   f"{where}.anti_cavitation"))
             system.connect("tank.A", f"{ac.name}.A", f"{ac.name}.X")
             system.connect(f"{ac.name}.B", f"{name}_cyl.{side}")

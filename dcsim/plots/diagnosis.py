@@ -1,6 +1,7 @@
 """Plots of a diagnosis: where the residuals are (residuals.png) and the gap before and after (before_after.png)."""
 from __future__ import annotations
 
+from dcsim.foundations.units import UnitError, factor
 from dcsim.plots import use_headless_backend
 
 use_headless_backend()  # Agg for the CLI, the inline backend left alone in Jupyter
@@ -71,12 +72,10 @@ def plot_residuals(data, E, gap, regions: dict, path, E_after=None):
 
 def _file_unit(data, name):
     """The unit the record uses for `name` (mm, bar, ...), so the plots read like the data."""
-    from dcsim.foundations.units import factor
-
     unit = data.file_units.get(name) or data.units[name]
     try:
         return factor(data.units[name], unit), unit
-    except Exception:
+    except UnitError:
         return 1.0, data.units[name]
 
 

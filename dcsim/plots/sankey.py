@@ -89,3 +89,8 @@ def sankey_plot(ledger: dict, path=None, title="Energy flow", min_share=0.003, m
         return finish(fig, path, dpi=100)
     finally:
         axes_log.setLevel(level)
+
+
+def plot_sankey(sol, path=None, title=None):
+    """The energy flow of a run (the paper's Fig. 2) from its ledger."""
+    return sankey_plot(sol.ledger(), path, title=title or f"Energy flow: {sol.dae.name}")

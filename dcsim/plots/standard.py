@@ -1,4 +1,6 @@
-"""The plots every run writes: pressures, flows, motion, power, and the energy flow (Sankey) from the ledger.
+"""The plots of a run: pressures, flows, motion, power (all written by every run), the power over time by kind,
+and the energy flow (Sankey) from the ledger. `sol` is anything that reads like a Solution (t, [name], unit(name),
+dae, ledger()).
 
 Each plot_* function returns the Figure when called without a path (Jupyter) and writes a PNG when given one.
 Series that repeat another one (the same pressure on both ends of a short line, the same flow seen from the two
@@ -15,13 +17,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from dcsim.foundations.units import to_display  # noqa: E402
+from dcsim.plots.sankey import plot_sankey, pretty  # noqa: E402
 
 MAX_SERIES = 16
-
-
-def _by_unit(sol, unit, exclude=()):
-    names = [n for n, u in zip(sol.dae.y_names, sol.dae.y_units) if u == unit]
-    return [n for n in names if not any(e in n for e in exclude)]
 
 
 def merge_repeats(series, rel_tol=2e-3):
@@ -104,31 +102,64 @@ def power_names(sol):
     return [n for n in sol.dae.y_names if ".P_in_" in n or ".P_out_" in n]
 
 
-def plot_pressures(sol, path=None, names=None, title="Pressures"):
+def plot_pressures(sol, names=None, path=None, title="Pressures"):
+    """Pressures over time [bar]; default: every pressure that is a state (chambers, lines, accumulator).
+
+    Curves that coincide (a chamber and the short hose to it) are drawn once and named together."""
     return plot_group(sol, names or pressure_names(sol), path, title, "pressure")
 
 
-def plot_flows(sol, path=None, names=None, title="Flows (positive into the named component's port)"):
+def plot_flows(sol, names=None, path=None, title="Flows (positive into the named component's port)"):
+    """Flows over time [L/min]; default: every port flow that changes (repeats merged)."""
     return plot_group(sol, names or flow_names(sol), path, title, "flow")
 
 
-def plot_motion(sol, path=None, names=None, title="Positions and references"):
+def plot_motion(sol, names=None, path=None, title="Positions and references"):
+    """Positions and position references over time [m]."""
     return plot_group(sol, names or motion_names(sol), path, title, "position")
 
 
-def plot_power_terms(sol, path=None, names=None, title="Power in and out of the hydraulic system"):
+def plot_power_terms(sol, names=None, path=None, title="Power in and out of the hydraulic system"):
     return plot_group(sol, names or power_names(sol), path, title, "power")
+
+
+def plot_powers(sol, path=None, title=None):
+    """Power over time [kW]: what enters (shaft, sources) and leaves (rod work) above, the loss power by kind
+    (stacked, from the energy ledger's power terms) below."""
+    groups: dict[tuple, np.ndarray] = {}
+    for pt in sol.dae.powers:
+        if pt.name in sol:
+            key = (pt.role, pt.label)
+            groups[key] = groups.get(key, 0.0) + sol[pt.name]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 6.2), sharex=True)
+    for (role, label), p in groups.items():
+        if role in ("in", "out") and np.max(np.abs(p)) > 0:
+            top.plot(sol.t, p / 1e3, label=f"{pretty(label)}, {'in' if role == 'in' else 'out'}")
+    top.axhline(0.0, color="k", lw=0.6)
+    top.set_ylabel("power [kW]")
+    top.set_title(title or f"{sol.dae.name}: power in and out (negative: energy flows back)")
+    losses = sorted(((label, p) for (role, label), p in groups.items() if role == "loss"),
+                    key=lambda lp: -float(np.trapezoid(lp[1], sol.t)))
+    if losses:
+        bottom.stackplot(sol.t, *[np.maximum(p, 0.0) / 1e3 for _, p in losses],
+                         labels=[f"{pretty(k)} ({np.trapezoid(p, sol.t) / 1e3:.2f} kJ)" for k, p in losses], alpha=0.85)
+    bottom.set_ylabel("loss power [kW]")
+    bottom.set_xlabel("time [s]")
+    bottom.set_title("Loss power by kind (stacked; energy over the run in the legend)")
+    for ax in (top, bottom):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    fig.tight_layout()
+    return finish(fig, path)
 
 
 def standard_plots(sol, out: Path) -> list[Path]:
     out = Path(out)
     made = [
-        plot_pressures(sol, out / "pressures.png", title="Pressures (states)"),
-        plot_flows(sol, out / "flows.png"),
-        plot_motion(sol, out / "motion.png"),
-        plot_power_terms(sol, out / "power.png"),
+        plot_pressures(sol, path=out / "pressures.png", title="Pressures (states)"),
+        plot_flows(sol, path=out / "flows.png"),
+        plot_motion(sol, path=out / "motion.png"),
+        plot_power_terms(sol, path=out / "power.png"),
+        plot_sankey(sol, path=out / "sankey.png"),
     ]
-    from dcsim.plots.sankey import sankey_plot
-
-    made.append(sankey_plot(sol.ledger(), out / "sankey.png", title=f"Energy flow: {sol.dae.name}"))
     return [m for m in made if m is not None]

@@ -210,7 +210,7 @@ class Simulator:
         if n_total < 1:
             raise ValueError(f"t_end {t_end} must exceed t0 {t0} by at least one output step {dt}")
         grid = t0 + dt * np.arange(n_total + 1)
-        u_pl = self._input_segments(grid, inputs)
+        u_pl = self.input_segments(grid, inputs)
         wall0 = _time.perf_counter()
         xs, zs = self.initial_state(p, t0, u_pl[:, 0], steady_start, x0)
         X, Z = [xs], [zs]
@@ -258,7 +258,7 @@ class Simulator:
         sol.solver["retried_chunks_from_s"] = retried
         return sol
 
-    def _input_segments(self, grid, inputs) -> np.ndarray:
+    def input_segments(self, grid, inputs) -> np.ndarray:
         """(2 n_u, N): per interval the offset and slope of the piecewise-linear input through the grid values."""
         dae = self.dae
         values = inputs(grid) if inputs is not None else {}

@@ -7,20 +7,24 @@ from pathlib import Path
 import numpy as np
 
 from dcsim.core.component import nearest
+from dcsim.core.ledger import ledger_from_terms
 from dcsim.foundations.units import to_display
 
 
-class Solution:
-    def __init__(self, dae, t, Y, Q, p, solver: dict):
+class Trajectory:
+    """The variables of a run read by name (SI): what an IDAS Solution and a collocation result share.
+
+    dae the frozen DAE, t the times, Y (n_y, len(t)) its outputs (dae.out_fun) at t, p the full parameter vector."""
+
+    kind = "solution"  # how a lookup error names the object
+
+    def __init__(self, dae, t, Y, p):
         self.dae = dae
         self.t = np.asarray(t)
-        self._Y = Y
-        self._Q = Q  # cumulative quadratures, (n_t, n_powers + 1)
+        self.Y = Y
         self.p = p
-        self.solver = solver
         self._index = {n: i for i, n in enumerate(dae.y_names)}
 
-    # ------------------------------------------------------------------ access
     @property
     def names(self) -> list[str]:
         return list(self.dae.y_names)
@@ -32,16 +36,8 @@ class Solution:
         if name == "time" or name == "t":
             return self.t
         if name not in self._index:
-            raise KeyError(f"no variable '{name}' in the solution{nearest(name, self._index)}")
-        return self._Y[self._index[name]]
-
-    def evaluate(self, exprs) -> np.ndarray:
-        """(len(exprs), len(t)) values of expressions of the model's symbols (e.g. port.Q) along the run."""
-        dae = self.dae
-        f = dae.expression_function(exprs).map(len(self.t))
-        rows = [np.array([self[n] for n in names]) if names else np.zeros((0, len(self.t)))
-                for names in (dae.x_names, dae.z_names, dae.u_names)]
-        return np.array(f(*rows, np.tile(np.asarray(self.p, float)[:, None], (1, len(self.t)))))
+            raise KeyError(f"no variable '{name}' in the {self.kind}{nearest(name, self._index)}")
+        return self.Y[self._index[name]]
 
     def unit(self, name: str) -> str:
         return "s" if name in ("t", "time") else self.dae.y_units[self._index[name]]
@@ -52,6 +48,22 @@ class Solution:
     def find(self, pattern: str) -> list[str]:
         """Names containing `pattern` (e.g. sol.find('.pA'))."""
         return [n for n in self.dae.y_names if pattern in n]
+
+
+class Solution(Trajectory):
+    def __init__(self, dae, t, Y, Q, p, solver: dict):
+        super().__init__(dae, t, Y, p)
+        self._Q = Q  # cumulative quadratures, (n_t, n_powers + 1)
+        self.solver = solver
+
+    # ------------------------------------------------------------------ access
+    def evaluate(self, exprs) -> np.ndarray:
+        """(len(exprs), len(t)) values of expressions of the model's symbols (e.g. port.Q) along the run."""
+        dae = self.dae
+        f = dae.expression_function(exprs).map(len(self.t))
+        rows = [np.array([self[n] for n in names]) if names else np.zeros((0, len(self.t)))
+                for names in (dae.x_names, dae.z_names, dae.u_names)]
+        return np.array(f(*rows, np.tile(np.asarray(self.p, float)[:, None], (1, len(self.t)))))
 
     # ------------------------------------------------------------------ energy
     def energy_terms(self):
@@ -64,8 +76,6 @@ class Solution:
         closure_rel = (in - out - losses - stored) / gross input, where the gross input integrates |P_in| so that
         a cycle that recovers energy (net input near zero) still has a meaningful scale.
         """
-        from dcsim.core.ledger import ledger_from_terms
-
         gross_in = float(self._Q[-1, -1]) if len(self._Q) else 0.0
         return ledger_from_terms([(pt, float(e[-1])) for pt, e in self.energy_terms()], gross_in)
 

@@ -30,12 +30,13 @@ Design variables: V0 and p0 (bounds in the model's `design:` mapping, e.g. acc.V
 """
 from __future__ import annotations
 
-from dcsim.core.component import Component, Param
-from dcsim.core.ports import HYDRAULIC
+from dcsim.core.component import Param
 from dcsim.core import smooth
+from dcsim.components.fluid import P_ATM, fluid_param
+from dcsim.components.partials import HydraulicOnePort
 
 
-class Accumulator(Component):
+class Accumulator(HydraulicOnePort):
     params = {
         "V0": Param("m3", doc="nominal size: gas volume at precharge (design variable)", bounds=(1e-6, None)),
         "p0": Param("Pa", doc="precharge (gauge) gas pressure of the empty accumulator (design variable)",
@@ -44,8 +45,8 @@ class Accumulator(Component):
         "p_init": Param("Pa", doc="initial (gauge) pressure"),
         "V_dead": Param("m3", 0.05e-3, "oil volume of port and fitting (sets the pressure when empty)",
                         bounds=(1e-9, None)),
-        "beta": Param("Pa", 1.4e9, "bulk modulus of the dead oil volume"),
-        "p_atm": Param("Pa", 101325.0, "atmospheric pressure (the gas law uses absolute pressures)"),
+        "beta": fluid_param("beta", "bulk modulus of the dead oil volume"),
+        "p_atm": Param("Pa", P_ATM, "atmospheric pressure (the gas law uses absolute pressures)"),
         "dp_knee": Param("Pa", 0.2e5, "smoothing width of the transition at precharge", bounds=(1.0, None)),
     }
     ports_doc = {"A": "oil port"}
@@ -56,7 +57,7 @@ class Accumulator(Component):
         V_d_beta = self.par("V_dead") / self.par("beta")
         w = self.par("dp_knee")
         p = self.state("p", "Pa", start=self.par("p_init"), nominal=1e7, steady="fixed")
-        a = self.port("A", HYDRAULIC, p=p)
+        a = self.oil_port(p=p)
         # P = P0 + softplus(p_abs - P0) over dp_knee, and its derivative (the logistic function)
         diff = p + p_atm - P0
         P = P0 + smooth.smooth_pos(diff, w)

@@ -6,12 +6,12 @@ Losses (Eq. 12):  P_SCP = Q_SCP dp + M_SCP 2 pi n, loss kind 'charge_pump'.
 
 Option losses
 - 'constant' (the paper: the charge pressure is nearly constant, so constant losses at the oil temperature):
-      Q_SCP = Q_S tanh(dp / 1 bar),   M_SCP = M_S tanh(omega / 1 rad/s)
+      Q_SCP = Q_S tanh(dp / dp_leak_width),   M_SCP = M_S tanh(omega / omega_run)   (1 bar, 1 rad/s)
   The tanh only makes the leakage run from the high to the low side and the drag oppose rotation; for dp above a
   few bar and any running speed they are the constants Q_S and M_S. eps = 1 (full displacement).
 - 'pressure_compensated': a compensator reduces the displacement above the setting p_comp, so the pump delivers
   only what the low-pressure line takes:
-      eps = smooth_clip((p_comp + dp_band - p_P) / dp_band, eps_min, 1)
+      eps = smooth_clip((p_comp + dp_band - p_P) / dp_band, eps_min, 1)   (corners rounded over eps_width)
   (full displacement up to p_comp, zero at p_comp + dp_band; the compensator is taken as fast, i.e. static).
   Its losses depend on pressure and displacement through a small polynomial, normalised so that it equals the
   constant model at full displacement and dp = p_ref:
@@ -32,13 +32,14 @@ Energy: the shaft torque M = eps V dp + M_SCP (the ShaftSpeed counts the input),
 """
 from __future__ import annotations
 
-from dcsim.core.component import Component, Option, Param
-from dcsim.core.ports import HYDRAULIC, ROTATIONAL
+from dcsim.core.component import Option, Param
+from dcsim.core.ports import ROTATIONAL
 from dcsim.losses.pump_map import similarity_scale
 from dcsim.core import smooth
+from dcsim.components.partials import HydraulicTwoPort
 
 
-class ChargePump(Component):
+class ChargePump(HydraulicTwoPort):
     params = {
         "V": Param("m3/rad", doc="displacement (design variable candidate)", bounds=(0, None)),
         "Q_S": Param("m3/s", 0.0, "volumetric loss Q_SCP (at p_ref for pressure_compensated)", bounds=(0, None)),
@@ -56,24 +57,34 @@ class ChargePump(Component):
         "m_e": Param("1", 0.2, "torque loss polynomial: eps part"),
         "m_p": Param("1", 0.1, "torque loss polynomial: dp / p_ref part"),
         "m_ep": Param("1", 0.4, "torque loss polynomial: eps dp / p_ref part"),
+        # smoothing widths (fixed when the equations are built: numerical choices, not physics)
+        "dp_leak_width": Param("Pa", 1e5, "dp over which the constant leakage turns with the pressure difference, "
+                                          "tanh(dp / dp_leak_width): 1 bar, a small part of the charge pressure",
+                               bounds=(1.0, None)),
+        "omega_run": Param("rad/s", 1.0, "shaft speed over which the drag torque sets in, tanh(omega / omega_run): "
+                                         "far below a running speed", bounds=(1e-6, None)),
+        "eps_width": Param("1", 0.02, "rounding of the compensator's displacement limits (smooth_clip): 2 % of "
+                                      "full displacement, small against the proportional band",
+                           bounds=(1e-9, None)),
     }
     options = {"losses": Option("constant", "loss model (Eq. 12)", ("none", "constant", "pressure_compensated"))}
     ports_doc = {"S": "suction (tank)", "P": "pressure port (low-pressure line)", "shaft": "drive shaft"}
 
     def build(self):
-        s, pp = self.port("S", HYDRAULIC), self.port("P", HYDRAULIC)
+        s, pp = self.oil_ports("S", "P")
         shaft = self.port("shaft", ROTATIONAL)
         omega = shaft.omega
         dp = pp.p - s.p
         mode = self.opt("losses")
-        run = smooth.tanh(omega / 1.0)
+        run = smooth.tanh(omega / self.value("omega_run"))
         Q_S, M_S = self.par("Q_S"), self.par("M_S")
         if self.value("V_ref") > 0:  # a geometrically similar pump of another size
             lam = similarity_scale(self.par("V") / self.par("V_ref"))
             Q_S, M_S = Q_S * lam, M_S * lam ** 3
         if mode == "pressure_compensated":
             band = self.par("dp_band")
-            eps = smooth.smooth_clip((self.par("p_comp") + band - pp.p) / band, self.par("eps_min"), 1.0, 0.02)
+            eps = smooth.smooth_clip((self.par("p_comp") + band - pp.p) / band, self.par("eps_min"), 1.0,
+                                     self.value("eps_width"))
             rel = dp / self.par("p_ref")
             q_loss = Q_S * rel
             m_loss = M_S * (self.par("m_0") + self.par("m_e") * eps + self.par("m_p") * rel
@@ -81,7 +92,7 @@ class ChargePump(Component):
         else:
             eps = 1.0
             if mode == "constant":
-                q_loss = Q_S * smooth.tanh(dp / 1e5)
+                q_loss = Q_S * smooth.tanh(dp / self.value("dp_leak_width"))
                 m_loss = M_S * run
             else:
                 q_loss, m_loss = 0.0, 0.0

@@ -34,7 +34,7 @@ import math
 from dcsim.core.component import Component, Option, Param
 from dcsim.core.ports import HYDRAULIC, SIGNAL, TRANSLATIONAL
 from dcsim.core import smooth
-from dcsim.components.fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus
+from dcsim.components.fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus, fluid_param
 
 
 class DifferentialCylinder(Component):
@@ -44,7 +44,7 @@ class DifferentialCylinder(Component):
         "stroke": Param("m", doc="stroke", bounds=(0, None)),
         "V_A0": Param("m3", 0.1e-3, "dead volume of chamber A incl. its hoses", bounds=(1e-9, None)),
         "V_B0": Param("m3", 0.1e-3, "dead volume of chamber B incl. its hoses", bounds=(1e-9, None)),
-        "beta": Param("Pa", 1.4e9, "effective bulk modulus"),
+        "beta": fluid_param("beta"),
         "pA0": Param("Pa", 20e5, "initial pressure in A"),
         "pB0": Param("Pa", 20e5, "initial pressure in B"),
         # friction: stribeck (Eq. 4-5)
@@ -56,7 +56,7 @@ class DifferentialCylinder(Component):
         "gamma": Param("s/m", 1000.0, "sign smoothing of Eq. 5, tanh(gamma v)", bounds=(1.0, None)),
         # leakage: gap (Eq. 6-7)
         "l_G": Param("m", 0.02, "total seal gap length (Eq. 6-7)", bounds=(1e-6, None)),
-        "mu": Param("Pa*s", 0.04, "dynamic oil viscosity (Eq. 6-7)", bounds=(1e-6, None)),
+        "mu": fluid_param("mu", "dynamic oil viscosity (Eq. 6-7)"),
         # leakage: laminar
         "G_leak": Param("m3/s/Pa", 0.0, "internal leakage conductance A -> B (leakage: laminar)", bounds=(0, None)),
         # end stops

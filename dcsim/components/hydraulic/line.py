@@ -27,9 +27,10 @@ from __future__ import annotations
 
 import math
 
-from dcsim.core.component import Component, Option, Param
-from dcsim.core.ports import HYDRAULIC
+from dcsim.core.component import Option, Param
 from dcsim.core import smooth
+from dcsim.components.fluid import fluid_param
+from dcsim.components.partials import HydraulicTwoPort
 
 BLASIUS_K = (0.316 / 64.0) ** 4  # (lambda_turb / lambda_lam)^4 = BLASIUS_K Re^3
 
@@ -46,14 +47,14 @@ def line_pressure_drop(Q, d, l, zeta, rho, mu, u_width=1e-3):
     return dp_fric + dp_minor
 
 
-class Line(Component):
+class Line(HydraulicTwoPort):
     params = {
         "d": Param("m", doc="inner diameter d_L", bounds=(1e-4, None)),
         "l": Param("m", doc="length l_L", bounds=(0.0, None)),
         "zeta": Param("1", 0.0, "sum of the minor-loss coefficients (bends, fittings) of Eq. 9", bounds=(0, None)),
-        "rho": Param("kg/m3", 860.0, "oil density"),
-        "mu": Param("Pa*s", 0.04, "dynamic oil viscosity"),
-        "beta": Param("Pa", 1.4e9, "effective bulk modulus of oil and hose (volume: lumped)"),
+        "rho": fluid_param("rho"),
+        "mu": fluid_param("mu"),
+        "beta": fluid_param("beta", "effective bulk modulus of oil and hose (volume: lumped)"),
         "p0": Param("Pa", 20e5, "initial pressure of the line's volume (volume: lumped); start guess of both ends"),
         "u_width": Param("m/s", 1e-3, "velocity below which |u| is smoothed (regularisation at zero flow)"),
     }
@@ -68,12 +69,11 @@ class Line(Component):
 
     def build(self):
         p_guess = {"p": self.values["p0"]}  # where the initialisation starts looking for the end pressures
-        a, b = self.port("A", HYDRAULIC, guess=p_guess), self.port("B", HYDRAULIC, guess=p_guess)
+        a, b = self.oil_ports(guess=p_guess)
         d = self.par("d")
         A_L = math.pi / 4 * d * d
         if self.opt("volume") == "none":
-            self.eq(a.p - b.p - self.dp(a.Q), "line pressure drop (Eq. 9)")
-            self.eq(a.Q + b.Q, "no storage")
+            self.flow_law(a, b, a.p - b.p - self.dp(a.Q), "line pressure drop (Eq. 9)")
             self.loss("lines", a.Q * (a.p - b.p))  # Eq. 10
             self.output("Q", a.Q, "m3/s")
             self.output("dp", a.p - b.p, "Pa")

@@ -29,6 +29,7 @@ import math
 from dcsim.core.component import Component, ModelError, Option, Param
 from dcsim.core.ports import HYDRAULIC, ROTATIONAL, SIGNAL
 from dcsim.core import smooth
+from dcsim.components.fluid import fluid_param
 from dcsim.components.hydraulic.pump_losses import pump_loss_terms
 
 
@@ -73,7 +74,7 @@ class LSPump(Component):
         "V_max": Param("m3/rad", doc="maximum displacement", bounds=(0, None)),
         "V_P": Param("m3", 1.0e-3, "oil volume of the pump outlet and the P line to the valve block",
                      bounds=(1e-7, None)),
-        "beta": Param("Pa", 1.4e9, "effective bulk modulus of the P-line oil", bounds=(1e6, None)),
+        "beta": fluid_param("beta", "effective bulk modulus of the P-line oil"),
         "p0": Param("Pa", 20e5, "initial supply pressure (a steady start solves for it)"),
         "dp_margin": Param("Pa", 20e5, "LS margin (LS pressure difference) p_P - p_LS held by the controller"),
         "p_cut": Param("Pa", 350e5, "pressure cut-off: the pump destrokes to hold p_P at most here"),
@@ -89,7 +90,15 @@ class LSPump(Component):
                      bounds=(0, None)),
         "G_bleed": Param("m3/s/Pa", 1e-12, "laminar bleed P -> S of the pump controller (LS valve pilot flow and "
                                            "LS bleed; 0.12 L/min at 20 bar): the standby flow", bounds=(0, None)),
-        "T": Param("K", 313.15, "oil temperature (selects the loss map; a rebuild is needed to change it)"),
+        "T": fluid_param("T", "oil temperature (selects the loss map; a rebuild is needed to change it)"),
+        # smoothing widths (fixed when the equations are built: numerical choices, not physics)
+        "omega_floor": Param("rad/s", 1.0, "shaft speed floor of the controller's flow gain G = V_max omega (keeps "
+                                           "the gains finite at standstill; 1 rad/s, far below a running speed)",
+                             bounds=(1e-6, None)),
+        "omega_floor_width": Param("rad/s", 0.5, "rounding of that floor (smooth_max width), half the floor",
+                                   bounds=(1e-9, None)),
+        "gamma_rot": Param("s/rad", 10.0, "sign smoothing of the torque loss, tanh(gamma_rot omega): full torque "
+                                          "loss above 0.3 rad/s, far below a running speed", bounds=(1e-3, None)),
     }
     options = {
         "losses": Option("none", "loss model", ("none", "map")),
@@ -115,7 +124,8 @@ class LSPump(Component):
         # controller (gains: see the class docstring)
         w_n = 2 * math.pi * self.par("f_c")
         C = V_P / beta
-        G = V * smooth.smooth_max(omega, 1.0, 0.5)  # flow per unit displacement; floor keeps omega = 0 finite
+        # flow per unit displacement; the floor keeps the gains finite at omega = 0
+        G = V * smooth.smooth_max(omega, self.value("omega_floor"), self.value("omega_floor_width"))
         C_eff = C * (1 + self.par("n_d"))
         K_p = 2 * self.par("zeta") * w_n * C_eff / G
         K_I = w_n * w_n * C_eff / G
@@ -137,7 +147,7 @@ class LSPump(Component):
         v_sat = smooth.smooth_clip(v, self.par("eps_min"), self.par("eps_max"), self.par("eps_width"))
         self.der(eps_I, K_I * e + w_n * (v_sat - v))
         self.der(eps, 2 * math.pi * self.par("f_bw") * (v_sat - eps))
-        rot = smooth.smooth_sign(omega, 10.0)
+        rot = smooth.smooth_sign(omega, self.value("gamma_rot"))
         torque = eps * V * dp + m_loss * rot
         self.eq(shaft.M - torque, "torque")
         self.stored("compression", p_P * V_P / beta * dp_P)
@@ -200,7 +210,7 @@ class LSValveSection(Component):
                                      "pump margin)", bounds=(0, None)),
         "dp_band": Param("Pa", 1e5, "compensator proportional band (10..90 % opening)", bounds=(1.0, None)),
         "Cd": Param("1", 0.7, "discharge coefficient of all edges"),
-        "rho": Param("kg/m3", 860.0, "oil density"),
+        "rho": fluid_param("rho"),
         "dp_lin": Param("Pa", 0.1e5, "laminar core of the orifice law (regularisation)", bounds=(1.0, None)),
         "u_width": Param("1", 5e-4, "softplus width of the spool opening around u = 0", bounds=(1e-9, None)),
         "a_leak": Param("1", 1e-4, "leakage area of every edge as a fraction of A_max", bounds=(0, None)),
@@ -319,7 +329,7 @@ class VelocityToSpool(Component):
         "A_max": Param("m2", doc="the valve section's meter-in area at full opening", bounds=(0, None)),
         "dp_comp": Param("Pa", 15e5, "the valve section's compensator setting"),
         "Cd": Param("1", 0.7, "the valve section's discharge coefficient"),
-        "rho": Param("kg/m3", 860.0, "oil density"),
+        "rho": fluid_param("rho"),
         "v_width": Param("m/s", 5e-3, "width of the extend/retract area blend", bounds=(1e-9, None)),
         "u_max": Param("1", 1.0, "largest opening commanded", bounds=(0, 1)),
         "clip_width": Param("1", 0.01, "rounding of the clip at +-u_max"),

@@ -10,30 +10,46 @@ Options
   'coefficients' (Wilson-type loss coefficients, for a pump without a measured map or for diagnosis):
       Q_S = G_S |dp|                      laminar slip from the high-pressure port to the case
       M_S = C_f V_max |dp| + M_0          friction torque growing with the load pressure, plus constant drag
-  |dp| is smooth_abs(dp, 1 bar). All three coefficients default to 0 (lossless).
+  |dp| is smooth_abs(dp, dp_abs_width). All three coefficients default to 0 (lossless).
+
+Smoothing widths (parameters fixed when the equations are built: numerical choices, not physics): eps_width
+rounds the displacement limit, dp_leak_width moves the leakage between the ports, gamma_rot turns the torque loss
+with the shaft, dp_abs_width rounds |dp| of the coefficient losses.
 """
 from __future__ import annotations
 
 import math
 
-from dcsim.core.component import Component, Option, Param
-from dcsim.core.ports import HYDRAULIC, ROTATIONAL, SIGNAL
+from dcsim.core.component import Option, Param
+from dcsim.core.ports import ROTATIONAL, SIGNAL
 from dcsim.core import smooth
+from dcsim.components.fluid import fluid_param
 from dcsim.components.hydraulic.pump_losses import pump_loss_terms
+from dcsim.components.partials import HydraulicTwoPort
 
 
-class ServoPump(Component):
+class ServoPump(HydraulicTwoPort):
     params = {
         "V_max": Param("m3/rad", doc="maximum displacement", bounds=(0, None)),
         "f_bw": Param("1/s", 80.0, "displacement control bandwidth (paper: about 80 Hz with a direct-drive valve)"),
         "eps_max": Param("1", 1.0, "displacement limit as a fraction of V_max"),
-        "T": Param("K", 313.15, "oil temperature (selects the loss map)"),
+        "T": fluid_param("T", "oil temperature (selects the loss map)"),
         # losses: coefficients
         "G_S": Param("m3/s/Pa", 0.0, "slip (leakage) conductance to the case (losses: coefficients)",
                      bounds=(0, None)),
         "C_f": Param("1", 0.0, "torque loss coefficient: M_S = C_f V_max |dp| + M_0 (losses: coefficients)",
                      bounds=(0, None)),
         "M_0": Param("N*m", 0.0, "constant drag torque (losses: coefficients)", bounds=(0, None)),
+        # smoothing widths (fixed when the equations are built: numerical choices, not physics)
+        "eps_width": Param("1", 0.01, "rounding of the displacement limit +-eps_max (smooth_clip): 1 % of full "
+                                      "displacement, a corner the position loop never feels", bounds=(1e-9, None)),
+        "dp_leak_width": Param("Pa", 2e5, "dp over which the leakage outlet moves from one port to the other "
+                                          "(smooth_step): 2 bar, below any working pressure difference, so the "
+                                          "leak leaves the high-pressure port", bounds=(1.0, None)),
+        "gamma_rot": Param("s/rad", 10.0, "sign smoothing of the torque loss, tanh(gamma_rot omega): full torque "
+                                          "loss above 0.3 rad/s, far below a running speed", bounds=(1e-3, None)),
+        "dp_abs_width": Param("Pa", 1e5, "rounding of |dp| in the coefficient losses (smooth_abs): 1 bar, the "
+                                         "loss error it makes is below G_S * 1 bar", bounds=(1.0, None)),
     }
     options = {
         "displacement": Option("ideal", "displacement dynamics", ("ideal", "first_order")),
@@ -44,12 +60,12 @@ class ServoPump(Component):
                  "eps_cmd": "displacement command (fraction of V_max)"}
 
     def build(self):
-        a, b = self.port("A", HYDRAULIC), self.port("B", HYDRAULIC)
+        a, b = self.oil_ports()
         shaft = self.port("shaft", ROTATIONAL)
         cmd = self.port("eps_cmd", SIGNAL)
         V, omega = self.par("V_max"), shaft.omega
         eps_lim = self.par("eps_max")
-        target = smooth.smooth_clip(cmd.s, -eps_lim, eps_lim, 0.01)
+        target = smooth.smooth_clip(cmd.s, -eps_lim, eps_lim, self.value("eps_width"))
         if self.opt("displacement") == "ideal":
             eps = self.output("eps", target, "1")
         else:
@@ -59,10 +75,10 @@ class ServoPump(Component):
         q_ideal = eps * V * omega
         q_loss, m_loss = self.loss_terms(eps, omega, dp)
         # volumetric loss leaves the high-pressure port to the case (the charge pump makes it up)
-        w_a = smooth.smooth_step(dp, 2e5)
+        w_a = smooth.smooth_step(dp, self.value("dp_leak_width"))
         self.eq(a.Q - (-q_ideal + q_loss * w_a), "flow A")
         self.eq(b.Q - (q_ideal + q_loss * (1 - w_a)), "flow B")
-        torque = eps * V * dp + m_loss * smooth.smooth_sign(omega, 10.0)
+        torque = eps * V * dp + m_loss * smooth.smooth_sign(omega, self.value("gamma_rot"))
         self.eq(shaft.M - torque, "torque")
         self.output("Q_ideal", q_ideal, "m3/s")
         self.output("Q_A_out", -a.Q, "m3/s")
@@ -79,7 +95,7 @@ class ServoPump(Component):
         if self.opt("losses") == "none":
             return 0.0, 0.0
         if self.opt("losses") == "coefficients":
-            dp_abs = smooth.smooth_abs(dp, 1e5)
+            dp_abs = smooth.smooth_abs(dp, self.value("dp_abs_width"))
             return (self.par("G_S") * dp_abs,
                     self.par("C_f") * self.par("V_max") * dp_abs + self.par("M_0"))
         return pump_loss_terms(self, eps, omega, dp)  # the measured map (Eq. 1), scaled to V_max

@@ -3,8 +3,9 @@ two high-pressure relief valves, integrated in one housing. With the cylinder an
 why a machine with i actuators needs only 2i + 1 hydraulic components.
 
 Connect from outside: `<unit>.pump.A` / `<unit>.pump.B` to the cylinder chambers (or their hoses), `<unit>.cv_a.A`
-(the check valves' common low-pressure side) to the low-pressure line, `<unit>.pump.shaft` to the shaft, `<unit>.pump.eps_cmd` to the
-controller. The children are made once, so their parameters can be changed like any other component's.
+(the check valves' common low-pressure side) to the low-pressure line, `<unit>.pump.shaft` to the shaft,
+`<unit>.pump.eps_cmd` to the controller. The children are made once, so their parameters can be changed like any
+other component's.
 """
 from __future__ import annotations
 

@@ -6,12 +6,14 @@ polynomial characteristic of a YAML file, Eq. 11 / Fig. 6). Flow is positive fro
 """
 from __future__ import annotations
 
-from dcsim.core.component import Component, Option, Param
+from dcsim.core.component import Option, Param
 from dcsim.core.ports import HYDRAULIC
 from dcsim.core import smooth
+from dcsim.components.fluid import fluid_param
+from dcsim.components.partials import HydraulicTwoPort
 
 
-class PilotCheckValve(Component):
+class PilotCheckValve(HydraulicTwoPort):
     """Pilot operated check valve: opens in the normal direction A -> B above the opening pressure; the pilot
     pressure at X opens it in both directions (so the low-pressure chamber of a differential cylinder is connected
     to the low-pressure line in every quadrant, paper Fig. 1 item 3).
@@ -27,7 +29,7 @@ class PilotCheckValve(Component):
         "ratio": Param("1", 3.0, "pilot area ratio (pilot piston / seat)"),
         "width": Param("Pa", 0.5e5, "smoothing width of the normal-direction opening"),
         "pilot_width": Param("Pa", 2e5, "smoothing width of the pilot opening"),
-        "T": Param("K", 313.15, "oil temperature (selects the fitted characteristic; fixed at build time)"),
+        "T": fluid_param("T", "oil temperature (selects the fitted characteristic; fixed at build time)"),
     }
     options = {"characteristic": Option("linear", "pressure-flow characteristic", ("linear", "fitted")),
                "data": Option(None, "YAML file of a fitted check valve characteristic")}
@@ -35,15 +37,14 @@ class PilotCheckValve(Component):
                  "X": "pilot pressure (no flow)"}
 
     def build(self):
-        a, b = self.port("A", HYDRAULIC), self.port("B", HYDRAULIC)
+        a, b = self.oil_ports()
         x = self.port("X", HYDRAULIC, through=0.0)
         dp = a.p - b.p
         pilot = smooth.smooth_step(self.par("ratio") * (x.p - a.p) - (b.p - a.p) - self.par("p_open"),
                                    self.par("pilot_width"))
         q_normal, q_open = self.characteristic(dp)
         q = pilot * q_open + (1 - pilot) * q_normal
-        self.eq(a.Q - q, "valve flow")
-        self.eq(a.Q + b.Q, "no storage")
+        self.flow_law(a, b, a.Q - q, "valve flow")
         self.output("Q", q, "m3/s")
         self.output("pilot_open", pilot, "1")
         self.loss("check_valves", q * dp)  # Eq. 11
@@ -61,7 +62,7 @@ class PilotCheckValve(Component):
         return cv.flow_normal(dp, T), cv.flow_reverse(dp, T)
 
 
-class ReliefValve(Component):
+class ReliefValve(HydraulicTwoPort):
     """Pressure relief valve A -> B: closed below p_set, then flow rising with the override gradient G."""
 
     params = {
@@ -72,18 +73,17 @@ class ReliefValve(Component):
     ports_doc = {"A": "protected side", "B": "discharge side"}
 
     def build(self):
-        a, b = self.port("A", HYDRAULIC), self.port("B", HYDRAULIC)
+        a, b = self.oil_ports()
         dp = a.p - b.p
         p_set = self.par("p_set")
         # the step factor keeps the soft tail of smooth_pos from flowing backwards when dp < 0
         q = self.par("G") * smooth.smooth_pos(dp - p_set, self.par("width")) * smooth.smooth_step(dp, 0.5 * p_set)
-        self.eq(a.Q - q, "relief flow")
-        self.eq(a.Q + b.Q, "no storage")
+        self.flow_law(a, b, a.Q - q, "relief flow")
         self.output("Q", q, "m3/s")
         self.loss("relief", q * dp)
 
 
-class ShutOffValve(Component):
+class ShutOffValve(HydraulicTwoPort):
     """Shut-off valve (Fig. 1 item 6): a 2/2 valve between a pump port (A) and a cylinder chamber (B) that holds the
     load on engine or pump failure.
 
@@ -107,7 +107,7 @@ class ShutOffValve(Component):
     params = {
         "A_max": Param("m2", 1.5e-4, "opening area when fully open (NG10: about 1.5 cm2)", bounds=(0, None)),
         "Cd": Param("1", 0.7, "discharge coefficient"),
-        "rho": Param("kg/m3", 860.0, "oil density"),
+        "rho": fluid_param("rho"),
         "dp_lin": Param("Pa", 0.2e5, "pressure drop below which the orifice law turns laminar (regularisation)"),
         "G_leak": Param("m3/s/Pa", 1e-6 / 60 / 1e7, "leakage conductance when closed (1 mL/min at 100 bar)",
                         bounds=(0, None)),
@@ -118,13 +118,12 @@ class ShutOffValve(Component):
     ports_doc = {"A": "pump side", "B": "cylinder chamber side"}
 
     def build(self):
-        a, b = self.port("A", HYDRAULIC), self.port("B", HYDRAULIC)
+        a, b = self.oil_ports()
         s = self.par("open") if self.opt("actuation") == "parameter" else self.input("open", "1", nominal=1.0)
         dp = a.p - b.p
         k = self.par("Cd") * self.par("A_max") * smooth.sqrt(2 / self.par("rho"))
         q = s * k * smooth.reg_sqrt(dp, self.par("dp_lin")) + self.par("G_leak") * dp
-        self.eq(a.Q - q, "valve flow")
-        self.eq(a.Q + b.Q, "no storage")
+        self.flow_law(a, b, a.Q - q, "valve flow")
         self.output("Q", q, "m3/s")
         self.output("dp", dp, "Pa")
         self.output("opening", s, "1")

@@ -5,13 +5,15 @@ x_i = L_i(q) - L_min,i and rod velocity v_i = (dL/dq)_i qd through a translation
 second position state (which would make the DAE index 2). The accelerations are algebraic unknowns of
 M(q) qdd = L_q^T F - C(q, qd) qd - G(q) - d qd, with F_i the force each cylinder pushes with (the port's through
 variable: the force the rod exerts on the linkage, positive extending). The geometry and its Lagrangian come from
-`planar_chain.py`; the machine's values from a mechanics YAML (option `mechanics`).
+`planar_chain.py`; the machine's values come loaded (option `mechanics`: whoever builds the model reads the
+mechanics YAML with dcsim.io.mechanics.load_mechanics and passes the result).
 """
 from __future__ import annotations
 
 import casadi as cs
 
-from dcsim.core.component import REQUIRED, Component, Option, Param
+from dcsim.components.mechanical.planar_chain import ExcavatorMechanics
+from dcsim.core.component import REQUIRED, Component, ModelError, Option, Param
 from dcsim.core.ports import TRANSLATIONAL
 
 
@@ -20,19 +22,14 @@ class PlanarLinkage(Component):
         "d_joint": Param("N*m*s/rad", 0.0, "viscous damping in every joint (bearing friction)"),
         "payload_mass": Param("kg", 0.0, "extra payload at the tool point (on top of the mechanics file)"),
     }
-    options = {"mechanics": Option(REQUIRED, "mechanics YAML file (links, actuators, payload, start pose)")}
-
-    @property
-    def mechanics(self):
-        if getattr(self, "_mech_path", None) != self.opt("mechanics"):
-            from dcsim.machines.excavator_geometry import load_mechanics
-
-            self._mech = load_mechanics(self.opt("mechanics"))
-            self._mech_path = self.opt("mechanics")
-        return self._mech
+    options = {"mechanics": Option(REQUIRED, "the loaded mechanics (links, actuators, payload, start pose); a model "
+                                             "YAML gives the mechanics YAML file")}
 
     def build(self):
-        mech = self.mechanics
+        mech = self.opt("mechanics")
+        if not isinstance(mech, ExcavatorMechanics):
+            raise ModelError(f"{self.describe()}: option 'mechanics' takes loaded mechanics "
+                             f"(dcsim.io.mechanics.load_mechanics), got {type(mech).__name__} {mech!r}")
         chain = mech.chain
         n = chain.n
         q = cs.vertcat(*[self.state(f"q_{j}", "rad", start=float(mech.start_pose[k]), nominal=1.0, steady="fixed")

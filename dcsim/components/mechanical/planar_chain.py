@@ -16,9 +16,15 @@ Kinematics is written once with a trig dispatch, so it runs on numpy floats (ret
 (returns CasADi expressions). The dynamics terms are built once per chain on SX with ``casadi.jacobian`` and wrapped
 in ``casadi.Function``s: numeric inputs get numpy arrays back, symbolic inputs get the inlined expressions (the DAE
 calls them on SX). No import of dcsim.core.
+
+A machine's mechanics (`ExcavatorMechanics`) is a chain plus one cylinder size per actuator and a start pose; cylinder
+stroke x = L(q) - L_min runs over [0, stroke], which is what the DC and LS cylinder models use. Joint limits are not
+entered separately: each joint is spanned by one cylinder group, so its limits are where that cylinder reaches its
+end stops (one place per fact). Reading it from a YAML file is dcsim/io/mechanics.py.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import casadi as cs
@@ -210,10 +216,6 @@ class PlanarChain:
         """dL/dt = L_q qd (n_act,) [m/s]: the stroke velocities of the cylinders."""
         return self.actuator_jacobian(q) @ qd
 
-    def generalized_forces(self, q, F_act):
-        """L_q^T F (n,) [N m]: joint torques of actuator forces F (positive extends)."""
-        return self.actuator_jacobian(q).T @ F_act
-
     def mass_matrix(self, q):
         """M(q) (n, n) [kg m2], symmetric positive definite: T = 1/2 qd^T M qd."""
         return self._call("M", q)
@@ -246,3 +248,108 @@ class PlanarChain:
         """Actuator forces (n_act,) [N] that hold the chain still at q (qd = qdd = 0)."""
         z = cs.DM.zeros(self.n) if _symbolic(q) else np.zeros(self.n)
         return self.inverse_dynamics_forces(q, z, z)
+
+
+# ---- a machine's mechanics: the chain, its cylinders and the start pose ----------------------------------------
+
+@dataclass(frozen=True)
+class CylinderSize:
+    """Differential cylinder: piston side A, rod (annulus) side B. SI."""
+    bore: float
+    rod: float
+    stroke: float
+    retracted_length: float  # L_min, pin-to-pin when fully retracted
+
+    @property
+    def area_A(self) -> float:
+        return math.pi / 4 * self.bore ** 2
+
+    @property
+    def area_B(self) -> float:
+        return math.pi / 4 * (self.bore ** 2 - self.rod ** 2)
+
+    @property
+    def alpha(self) -> float:
+        """Area ratio A_B / A_A."""
+        return self.area_B / self.area_A
+
+
+class MechanicsError(ValueError):
+    """Bad mechanics: the message names the key path of the YAML or the joint."""
+
+
+@dataclass(frozen=True)
+class ExcavatorMechanics:
+    """A planar chain with one cylinder per actuator and the pose the machine starts in."""
+
+    chain: PlanarChain
+    joint_names: tuple[str, ...]
+    cylinders: tuple[CylinderSize, ...]  # one per actuator, in actuator order
+    start_pose: np.ndarray  # q at the start of the reference lift [rad]
+
+    @property
+    def actuator_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.chain.geometry.actuators)
+
+    @property
+    def retracted_lengths(self) -> np.ndarray:
+        return np.array([c.retracted_length for c in self.cylinders])
+
+    @property
+    def strokes(self) -> np.ndarray:
+        return np.array([c.stroke for c in self.cylinders])
+
+    def cylinder_strokes(self, q):
+        """x = L(q) - L_min (n_act,) [m]; numpy or CasADi like PlanarChain."""
+        return self.chain.actuator_lengths(q) - self.retracted_lengths
+
+    def stroke_violations(self, q, margin: float = 0.0) -> list[str]:
+        """Human-readable list of cylinders outside [margin, stroke - margin] at pose q (empty = fine)."""
+        x = self.cylinder_strokes(q)
+        return [f"{n}: x = {xi:.3f} m not in [{margin:.3f}, {s - margin:.3f}] m"
+                for n, xi, s in zip(self.actuator_names, x, self.strokes) if not margin <= xi <= s - margin]
+
+    def joint_limits(self) -> np.ndarray:
+        """(n, 2) [rad]: the joint angle range where the cylinder group spanning that joint stays inside its stroke.
+
+        Found by bisection on the one joint (the length of a cylinder between a body and its parent depends on that
+        joint only); the bracket is the continuous interval around the start pose.
+        """
+        lims = np.zeros((self.chain.n, 2))
+        for j in range(self.chain.n):
+            i = self._actuator_of_joint(j)
+            s = self.cylinders[i].stroke
+            inside = lambda qj, i=i, j=j, s=s: min(x := self.cylinder_strokes(self._with(j, qj))[i], s - x)  # noqa: E731
+            ends = [_first_crossing(inside, self.start_pose[j], d) for d in (-1, 1)]
+            if None in ends:
+                raise MechanicsError(f"joint '{self.joint_names[j]}': cylinder {self.actuator_names[i]} never reaches "
+                                     "an end stop within +-180 deg (dead centre?)")
+            lims[j] = ends
+        return lims
+
+    def _with(self, j, qj):
+        q = self.start_pose.copy()
+        q[j] = qj
+        return q
+
+    def _actuator_of_joint(self, j: int) -> int:
+        for i, a in enumerate(self.chain.geometry.actuators):
+            if {a.body_a, a.body_b} == {j, j + 1}:
+                return i
+        raise MechanicsError(f"joint '{self.joint_names[j]}' is not spanned by any cylinder")
+
+
+def _first_crossing(fun, q0, direction, span=math.pi, steps=360):
+    """First root of fun along q0 + direction * s, s in (0, span], by a scan then bisection; None if none."""
+    s_prev, f_prev = 0.0, fun(q0)
+    for s in np.linspace(0, span, steps + 1)[1:]:
+        f = fun(q0 + direction * s)
+        if f_prev == 0 or f_prev * f < 0:
+            a, b, fa = s_prev, s, f_prev
+            for _ in range(60):
+                m = 0.5 * (a + b)
+                fm = fun(q0 + direction * m)
+                a, b, fa = (m, b, fm) if fa * fm > 0 else (a, m, fa)
+            return q0 + direction * 0.5 * (a + b)
+        s_prev, f_prev = s, f
+    return None

@@ -10,7 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from dcsim.io.results import write_json, write_run
+from dcsim.api import Model
+from dcsim.foundations.jsonfile import write_json
+from dcsim.io.results import write_run
 from dcsim.studies.compare.fuel import FuelConstants, fuel_figures
 
 PAPER = {"V_S_LS_ml": 21.46, "V_S_DC_ml": 6.8, "ratio": 3.15, "eta_max_LS_below": 0.40, "eta_max_DC": 0.70,
@@ -66,8 +68,6 @@ def overrides_for(overrides: dict | None, kind: str) -> dict:
 
 def run_comparison(model_path, cycle=None, out="results/compare", progress=None, overrides=None) -> dict:
     """Both systems on one cycle. out=None writes nothing (the Python API: dcsim.compare)."""
-    from dcsim.api import Model
-
     out = Path(out) if out is not None else None
     results, sols = {}, {}
     constants = None
@@ -102,7 +102,7 @@ def run_comparison(model_path, cycle=None, out="results/compare", progress=None,
     comparison["_series"] = {k: results[k]["_series"] for k in results}
     if out is not None:
         write_json(out / "comparison.json", {k: v for k, v in comparison.items() if k != "_series"})
-        from dcsim.plots.fig7 import fig7
+        from dcsim.plots.fig7 import fig7  # matplotlib only when a figure is written
 
         cycle_name = getattr(sols["dc"].cycle, "name", "cycle")
         fig7(sols["ls"], results["ls"]["_series"], results["dc"]["_series"], out / "fig7.png", cycle_name)

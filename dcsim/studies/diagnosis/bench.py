@@ -16,7 +16,7 @@ from pathlib import Path
 
 def bench_diagnosis(duration: float = 20.0, dt: float = 0.01, effect: str = "stribeck_friction",
                     workers: int | None = None) -> dict:
-    from dcsim.studies.diagnosis.workflow import DEFAULT_MODEL, diagnose, make_hidden_effect_record
+    from dcsim.studies.diagnosis import DEFAULT_MODEL, diagnose, make_hidden_effect_record
 
     with tempfile.TemporaryDirectory() as tmp, warnings.catch_warnings():
         warnings.simplefilter("ignore")

@@ -1,4 +1,5 @@
-"""The library of candidate effects that `dcsim diagnose` can add to a model: data, not code.
+"""The library of candidate effects that `dcsim diagnose` can add to a model (data, not code), and how they are
+applied to a model (apply_effects: options and fixed parameters set, the fitted parameters' slots returned).
 
 Each effect names the component type it applies to, the options it switches on there, parameters it fixes, and
 the 1-2 physical parameters it fits (bounds, start guess, scaling, the value at which the effect vanishes). An
@@ -34,6 +35,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+from dcsim.api import Model
+from dcsim.core.component import Component, walk
+from dcsim.foundations.units import UnitError, factor
+from dcsim.studies.diagnosis.settings import DiagnosisError
 
 L_MIN_BAR = 1e-3 / 60 / 1e5  # 1 L/min/bar in m3/s/Pa
 
@@ -164,4 +170,86 @@ def value_from_magnitude(p: FitParam, magnitude: float) -> float:
     return float(min(max(value, lo), hi))
 
 
-__all__ = ["EFFECTS", "Effect", "FitParam", "value_from_magnitude", "L_MIN_BAR"]
+# ------------------------------------------------------------------------------------------ effects on a model
+def components_of(model: Model, class_names) -> list[Component]:
+    """The model's components of the given class names, depth first."""
+    return [c for c in walk(model.system) if type(c).__name__ in class_names]
+
+
+@dataclass
+class Slot:
+    """One fitted parameter of a candidate: the effect's FitParam and the model parameters (dotted) it sets."""
+
+    effect: str
+    param: FitParam
+    keys: list  # 'cyl.F_C', one per target component (one shared value)
+    start: float  # SI
+
+
+def applicability(model: Model, effect: Effect) -> str | None:
+    """None if the effect can be applied to the model, else the reason it cannot."""
+    comps = components_of(model, effect.components)
+    if not comps:
+        return f"the model has no {' or '.join(effect.components)}"
+    for c in comps:
+        for opt, val in effect.options.items():
+            cur = c.option_values.get(opt)
+            default = c.options[opt].default
+            if cur != val and cur != default:
+                return (f"{c.path}.{opt} is '{cur}' in the model; this effect needs '{val}' and would replace it")
+    return None
+
+
+def apply_effects(model: Model, effect_ids, values: dict | None = None) -> list[Slot]:
+    """Switch the effects on (options, fixed parameters) and return their fitted-parameter slots. values: {key: SI}
+    start values that override the effects' start guesses (e.g. earlier fits). An effect whose options the model
+    already has on keeps the model's own values of the fixed parameters and starts its fit from the model's values."""
+    slots = []
+    values = values or {}
+    for eid in effect_ids:
+        eff = EFFECTS[eid]
+        why = applicability(model, eff)
+        if why:
+            raise DiagnosisError(f"effect {eid}: {why}")
+        comps = components_of(model, eff.components)
+        already = bool(eff.options) and all(c.option_values.get(o) == v for c in comps for o, v in eff.options.items())
+        for c in comps:
+            for opt, val in eff.options.items():
+                if val not in (c.options[opt].choices or (val,)):
+                    raise DiagnosisError(f"effect {eid}: {c.describe()} option {opt} has no choice '{val}'")
+                model.set(f"{c.path}.{opt}", val)
+            if not already:
+                for par, (val, _unit) in eff.fixed.items():
+                    model.set(f"{c.path}.{par}", val)
+        for p in eff.params:
+            keys = [f"{c.path}.{p.name}" for c in comps]
+            current = comps[0].values[p.name]
+            if keys[0] in values:
+                start = values[keys[0]]
+            elif already and _inside(current, p.bounds):
+                start = current  # the model already has this effect: refit from its value
+            else:
+                start = p.start
+            slots.append(Slot(eid, p, keys, float(start)))
+    return slots
+
+
+def _inside(v, bounds):
+    return bounds[0] <= v <= bounds[1]
+
+
+def yaml_quantity(value: float, p: FitParam):
+    """A fitted value for the YAML file: a number with the parameter's display unit, a bare number if
+    dimensionless."""
+    unit = p.display_unit
+    if unit in ("1", ""):
+        return float(f"{value:.5g}")
+    try:
+        v = value * factor(p.unit, unit)
+    except UnitError:
+        v, unit = value, p.unit
+    return f"{v:.5g} {unit}"
+
+
+__all__ = ["EFFECTS", "Effect", "FitParam", "value_from_magnitude", "L_MIN_BAR", "Slot", "components_of",
+           "applicability", "apply_effects", "yaml_quantity"]

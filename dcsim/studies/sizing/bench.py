@@ -8,7 +8,7 @@ from dcsim.foundations.resources import ROOT
 
 def bench_sizing(models=("models/sizing_rig.yaml", "models/test_rig_4q.yaml", "models/excavator.yaml")) -> list[dict]:
     from dcsim.api import load_model
-    from dcsim.studies.sizing.workflow import SizingError, size
+    from dcsim.studies.sizing import SizingError, size
 
     out = []
     for path in models:

@@ -13,22 +13,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from dcsim.api import Model
 from dcsim.core.component import ModelError
 from dcsim.core.tearing import cuts, record, subsystem
+from dcsim.solve.collocation import Collocation, mesh_check
 from dcsim.solve.simulate import SimulationError
-
-
-def cycle_name(cycle) -> str:
-    """How reports name a cycle: its name, its file, or the model's own."""
-    return str(getattr(cycle, "name", None) or getattr(cycle, "source", None) or "the model's cycle")
+from dcsim.studies.sizing.problem import WeightSolution, checks, energy_of, pose
+from dcsim.studies.sizing.setup import cycle_name, loss_terms
 
 
 class TornSource:
     """The low-pressure source of a model as a model of its own, driven by a recorded run of the whole model."""
 
     def __init__(self, model, setup):
-        from dcsim.api import Model
-
         members = setup.source
         model.dae  # noqa: B018 - build the whole model so that its ports exist
         try:
@@ -92,8 +89,6 @@ class TornSource:
 
     def collocation(self, run, params: dict, warm, shared=None):
         """The torn source's collocation on the recording of `run` (joining `shared`'s NLP if given)."""
-        from dcsim.solve.collocation import Collocation
-
         _, grid, refine, fn = self.inputs(run)
         return Collocation(self.dae, grid, fn, params=params, degree=self.setup.degree, free=self.setup.design,
                            refine=refine, x0=self.initial_state(run), warm_start=warm,
@@ -112,7 +107,7 @@ def design_change(setup, old: dict, new: dict) -> float:
     return max(abs(new[n] - old[n]) / (hi - lo) for n, (lo, hi) in setup.design.items())
 
 
-def solve_staged(model, cycles, setup, weight, torn: TornSource, runs, warms, pose, progress=None):
+def solve_staged(model, cycles, setup, weight, torn: TornSource, runs, warms, progress=None):
     """Outer iterations for one weight over one or several cycles (one NLP). `runs`: the whole model's IDAS runs
     at the current design, one per cycle; `warms`: the previous collocation results (or the torn source's own
     runs). Returns (results, collocations, the whole model's runs at the results' design or None, history)."""
@@ -163,7 +158,7 @@ def solve_staged(model, cycles, setup, weight, torn: TornSource, runs, warms, po
     return results, cols, runs, history
 
 
-def solve_from_starts(model, cycles, setup, weight, torn: TornSource, starts, pose, progress=None):
+def solve_from_starts(model, cycles, setup, weight, torn: TornSource, starts, progress=None):
     """The staged problem for one weight from several starts (label, {design parameter: SI value}, the whole
     model's runs at that design, warm starts); the problem is not convex, so the best successful optimum is
     kept. Returns (results, collocations, machine runs, stages, [what each start gave])."""
@@ -173,7 +168,7 @@ def solve_from_starts(model, cycles, setup, weight, torn: TornSource, starts, po
             model.set(n, v)
         if progress:
             progress(f"    from the {label}:")
-        results, cols, machine_runs, stages = solve_staged(model, cycles, setup, weight, torn, runs, warms, pose,
+        results, cols, machine_runs, stages = solve_staged(model, cycles, setup, weight, torn, runs, warms,
                                                            progress)
         res = results[0]
         ok = res.success and machine_runs is not None
@@ -210,3 +205,67 @@ def first_start(model, cycles, setup, torn: TornSource, bases, base_torn):
             model.set(n, v)
         return (f"initial design (the largest accumulator could not be simulated: {exc})", initial, bases,
                 base_torn)
+
+
+class StagedSizing:
+    """A SizingMethod (problem.py), method: staged: the torn-out source sized by outer iterations with IDAS
+    runs of the whole machine; every start tried per weight, the best verified optimum kept."""
+
+    name = "staged"
+
+    def __init__(self, model, cycles, setup):
+        self.model, self.cycles, self.setup = model, cycles, setup
+        self.torn = self.bases = self.base_torn = self.start = self.previous = None
+        self.saved = {}
+
+    def prepare(self, bases) -> dict:
+        """The torn-out source run on the machine's flows of the initial design, and the mesh check on it."""
+        setup = self.setup
+        self.torn = TornSource(self.model, setup)
+        self.bases = bases
+        self.base_torn = [self.torn.simulate(b, {}) for b in bases]
+        dt = setup.mesh_dt or float(bases[0].t[1] - bases[0].t[0])
+        check = mesh_check(self.torn.dae, self.base_torn[0], dt, degree=setup.degree, n_points=3)
+        self.saved = {n: self.model.get(n) for n in [*setup.design, f"{setup.accumulator}.p_init"]}
+        return check
+
+    def begin(self):
+        self.start = first_start(self.model, self.cycles, self.setup, self.torn, self.bases, self.base_torn)
+
+    def restore(self):
+        """The model the caller gave stays as it was (the outer iterations set its design)."""
+        for n, v in self.saved.items():
+            self.model.set(n, v)
+
+    def solve_weight(self, weight, progress=None) -> WeightSolution:
+        setup, starts = self.setup, [self.start]
+        if self.previous is not None:  # and the previous weight's optimum
+            prev_results, prev_runs = self.previous
+            starts.insert(0, ("previous weight's optimum", dict(prev_results[0].params), prev_runs, prev_results))
+        results, cols, runs, stages, tried = solve_from_starts(self.model, self.cycles, setup, weight, self.torn,
+                                                               starts, progress)
+        entry = {"stages": stages, "starts": tried, "converged_stages": bool(
+            stages and stages[-1].get("design_change_rel", 1.0) <= setup.outer_tol
+            and stages[-1]["line_collocation_vs_idas_rel"] <= setup.outer_tol)}
+        if results[0].success and runs is None:  # a design found, but the whole machine could not be run there
+            entry.update({"success": False, "binding": stages[-1]["machine_run_failed"]})
+        return WeightSolution(results, cols, loss_terms(self.torn.dae, setup.loss_owners), entry, runs)
+
+    def confirm(self, solved: WeightSolution):
+        """The whole machine's IDAS runs at the optimum (one per cycle, made by the outer iterations) against the
+        torn source's collocation: (runs, checks per cycle, entry keys)."""
+        names = self.torn.dae.x_names
+        per_cycle = [checks(s, r.deviation(s, names), self.setup) for s, r in zip(solved.runs, solved.results)]
+        self.previous = (solved.results, solved.runs)
+        machine_loss = float(sum(energy_of(s, t) for s in solved.runs for t in solved.terms))
+        return solved.runs, per_cycle, {"loss_J_machine_idas": machine_loss}
+
+    def report(self, entry) -> dict:
+        return {"stages": entry["stages"], "converged_stages": entry["converged_stages"],
+                "loss_J_machine_idas": entry["loss_J_machine_idas"], "torn_source": self.torn.describe()}
+
+    def describe(self) -> str:
+        torn = TornSource(self.model, self.setup)
+        n = len(torn.dae.x_names)
+        return (f"; source {', '.join(self.setup.source)} torn out at {len(torn.cuts)} cuts "
+                f"({n} state{'s' if n != 1 else ''})")

@@ -1,0 +1,172 @@
+"""The choice among fitted candidates: BIC with the effective sample size, the held-out check, parsimony among
+nested effects, ambiguity (and the test that would resolve it), and whether the gap is explained."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from dcsim.core.component import ModelError
+from dcsim.solve.simulate import SimulationError
+from dcsim.studies.diagnosis.effects import EFFECTS
+from dcsim.studies.diagnosis.fit import Fitted, Problem
+from dcsim.studies.diagnosis.settings import AMBIG_MARGIN, EXPLAINED_RMS, EXPLAINED_SHARE, SIG_MARGIN, DiagnosisError
+from dcsim.studies.diagnosis.statistics import lag1
+
+
+def screen_note(sc, gain, excess, best_gain):
+    sens = sc.get("sensitivity", {})
+    total = sum(sens.values()) or 1.0
+    acts = [n for n, v in sorted(sens.items(), key=lambda kv: -kv[1]) if v > 0.1 * total][:3]
+    if excess <= 1.0:
+        return (f"the model is at the noise floor; this candidate (acting on {', '.join(acts) or '-'}) predicts "
+                f"a chi2 change of {-gain:+.3g} after one step")
+    if gain <= 0.01 * excess:
+        return (f"cannot close the gap: it acts on {', '.join(acts) or 'no measured signal'}, and its best step "
+                f"removes {max(gain, 0):.3g} of the excess chi2 {excess:.4g}")
+    return f"one-step gain {gain:.4g} against {best_gain:.4g} of the best candidate: not fitted further"
+
+
+def bic(f: Fitted, N) -> float:
+    return f.chi2_all + f.k * math.log(N)
+
+
+def neff_fraction(rho) -> float:
+    """N_eff / N for AR(1)-like residuals with lag-1 autocorrelation rho."""
+    return max(0.02, min(1.0, (1 - rho) / (1 + rho))) if rho > 0 else 1.0
+
+
+def effective_gain(worse: Fitted, better: Fitted, rho) -> float:
+    """chi^2 gain of `better` over `worse`, corrected for serially correlated residuals (N_eff / N)."""
+    return neff_fraction(rho) * (worse.chi2_all - better.chi2_all)
+
+
+def explains(f: Fitted, fit0: Fitted, N) -> tuple[bool, float]:
+    rms_after = math.sqrt(f.chi2_all / N)
+    excess0 = fit0.chi2_all - N
+    left = f.chi2_all - N
+    floor_scatter = 3 * math.sqrt(2 * N)  # 3 sigma of chi^2 for white noise
+    return bool(rms_after <= EXPLAINED_RMS and left <= max((1 - EXPLAINED_SHARE) * excess0, floor_scatter)), rms_after
+
+
+def nested(a: Fitted, b: Fitted, current: Fitted) -> bool:
+    new_a = [e for e in a.effects if e not in current.effects]
+    new_b = [e for e in b.effects if e not in current.effects]
+    return any(x in EFFECTS[y].nested_in or y in EFFECTS[x].nested_in for x in new_a for y in new_b)
+
+
+def decide(current: Fitted, fitted: list, N, fit0: Fitted, hold_cols) -> dict:
+    """Significance (BIC margin with N_eff, held-out gain), parsimony among nested candidates, ambiguity,
+    explanation."""
+    if not fitted:
+        return {"verdict": "none", "reason": "no candidate improves on the model", "explained": False}
+    fitted = sorted(fitted, key=lambda f: bic(f, N))
+    best = fitted[0]
+    c = neff_fraction(lag1(best.E))
+    lnN = math.log(max(c * N, 2))
+
+    def margin(f):  # corrected BIC of f minus the corrected BIC of best (>= 0 for f worse)
+        return c * (f.chi2_all - best.chi2_all) + (f.k - best.k) * lnN
+
+    out = {"effective_sample_fraction": round(c, 4)}
+    # parsimony: a simpler special case of the best that is as good wins
+    for f in fitted[1:]:
+        if f.k < best.k and nested(f, best, current) and margin(f) < AMBIG_MARGIN:
+            out["parsimony"] = (f"{' + '.join(f.effects)} is a special case of {' + '.join(best.effects)} and "
+                                f"explains the record as well: the simpler one is kept")
+            best = f
+            break
+    sig = c * (current.chi2_all - best.chi2_all) - (best.k - current.k) * lnN
+    dk = best.k - current.k
+    # held-out confirmation: the candidate must improve the held-out blocks by a good part of what it changes there
+    # (a true effect gains about as much as it changes, a fit to noise loses); a candidate that hardly changes the
+    # held-out prediction cannot be tested there and is judged by the rest
+    change = float(np.nansum((best.E[:, hold_cols] - current.E[:, hold_cols]) ** 2))
+    hold_gain = c * (current.chi2_hold - best.chi2_hold)
+    testable = change > 10.0 + 2 * dk
+    hold_ok = (not testable) or hold_gain > 0.25 * c * change
+    explained, rms_after = explains(best, fit0, N)
+    out.update(best=best, effect=" + ".join(best.effects), significance=round(sig, 1),
+               holdout_gain=round(hold_gain, 1), holdout_change=round(c * change, 1), holdout_testable=bool(testable),
+               holdout_ok=bool(hold_ok), explained=explained,
+               rms_after=round(rms_after, 4))
+    if sig <= SIG_MARGIN or not hold_ok:
+        out.update(verdict="none", explained=False,
+                   reason=("no candidate is significant against the noise" if sig <= SIG_MARGIN else
+                           "the best candidate's improvement does not hold on the held-out part of the record"))
+        return out
+    rivals = []
+    for f in fitted:
+        if f is best or f.effects == best.effects or nested(f, best, current):
+            continue
+        d = margin(f)
+        sig_f = c * (current.chi2_all - f.chi2_all) - (f.k - current.k) * lnN
+        if abs(d) < AMBIG_MARGIN and sig_f > SIG_MARGIN:
+            rivals.append((round(d, 1), f))
+    if rivals:
+        out.update(verdict="ambiguous", candidates=[best] + [f for _, f in rivals],
+                   margins=[0.0] + [d for d, _ in rivals], explained=False)
+        return out
+    out["verdict"] = "effect"
+    return out
+
+
+# typical sensor noise by unit, to say how far apart two candidates' predictions are on a signal not measured
+SENSOR_BY_UNIT = {"Pa": 0.2e5, "m": 0.02e-3, "m/s": 1e-3, "1": 0.002, "N*m": 0.2, "m3/s": 0.1e-3 / 60, "N": 100.0}
+
+
+def suggest_test(candidates, data, reg, names, model_path=None, overrides=None, rtol=1e-6,
+                 nuisance=None) -> str:
+    """Where the predictions of the ambiguous candidates differ most, the excitation that separates them, and the
+    unmeasured signal that would (both fitted models simulated on the record, compared against a typical sensor)."""
+    a, b = candidates[0], candidates[1]
+    D = np.nan_to_num(a.E - b.E)  # both normalised by the same noise: the difference of predictions in noise units
+    per_signal = np.sqrt(np.mean(D ** 2, axis=1))
+    sig = names[int(np.argmax(per_signal))]
+    col = np.sum(D ** 2, axis=0)
+    total = col.sum() or 1.0
+    best_reg, best_c = None, 0.0
+    for name, m in reg.items():
+        if m.mean() > 0.01:
+            conc = col[m].sum() / total / m.mean()
+            if conc > best_c:
+                best_reg, best_c = name, conc
+    ea = [EFFECTS[e] for e in a.effects if e not in b.effects] or [EFFECTS[a.effects[-1]]]
+    eb = [EFFECTS[e] for e in b.effects if e not in a.effects] or [EFFECTS[b.effects[-1]]]
+    text = (f"{' + '.join(a.effects)} and {' + '.join(b.effects)} reproduce the record about equally well; their "
+            f"predictions differ most in {sig}"
+            + (f" during {best_reg.replace('_', ' ')} ({best_c:.1f}x concentrated there)" if best_reg else "")
+            + f" (RMS difference {per_signal.max():.2g} x noise). A test that tells them apart: {ea[0].reveal} "
+              f"(shows {ea[0].id}); {eb[0].reveal} (shows {eb[0].id}).")
+    if model_path is not None:
+        try:
+            sols = []
+            for f in (a, b):
+                prob = Problem(f.effects, model_path, data, f.values(), overrides, rtol)
+                prob.nuisance = nuisance
+                sols.append(prob.solution(f.theta))
+            if all(r is not None for r in sols):
+                dae = sols[0].sol.dae
+                pumps = [n for n in dae.y_names if n.endswith((".eps", "shaft.M", ".Q_A_out", ".Q_S"))]
+                pool = [n for n in list(dae.x_names) + pumps if n not in names and n in sols[1].sol]
+                scores = []
+                for n in pool:
+                    unit = sols[0].sol.unit(n)
+                    if unit not in SENSOR_BY_UNIT:
+                        continue
+                    d = np.asarray(sols[0].sol[n]) - np.asarray(sols[1].sol[n])
+                    scores.append((float(np.sqrt(np.mean(d ** 2)) / SENSOR_BY_UNIT[unit]), n, unit))
+                scores.sort(reverse=True)
+                top = [x for x in scores if x[0] > 3.0][:2]
+                if top:
+                    text += " A sensor not in this record would separate them: " + "; ".join(
+                        f"{n} (the two predictions differ by {v:.3g} x the noise of a typical "
+                        f"{_sensor_text(u)} sensor)" for v, n, u in top) + "."
+        except (DiagnosisError, SimulationError, ModelError):
+            pass
+    return text
+
+
+def _sensor_text(unit):
+    return {"Pa": "0.2 bar pressure", "m": "0.02 mm position", "m/s": "1 mm/s velocity", "1": "0.2 % displacement",
+            "N*m": "0.2 N m torque", "m3/s": "0.1 L/min flow", "N": "100 N force"}.get(unit, unit)

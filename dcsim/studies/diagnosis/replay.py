@@ -1,0 +1,156 @@
+"""Replaying a measured record on a model: the record's inputs become the cycle, the record's initial rest gives the
+initial states, and every run starts with the same settling pre-roll (run_settled)."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from dcsim.api import Model
+from dcsim.core.component import nearest
+from dcsim.cycles.cycle import Cycle
+from dcsim.cycles.signals import Samples
+from dcsim.io.measured import MeasuredData
+from dcsim.solve.simulate import SimulationError
+from dcsim.studies.diagnosis.settings import DiagnosisError
+
+
+@dataclass
+class ReplayResult:
+    Y: np.ndarray  # (n_signals, n_t) SI at the data times
+    sol: object  # dcsim Solution on the simulation grid, pre-roll included (t >= t0 - t_pre)
+    init: str  # how the run was initialised (run_settled)
+
+
+class Replay:
+    """Simulates one model on a measured record: inputs replayed, initial states from the record."""
+
+    def __init__(self, model: Model, data: MeasuredData, rtol=1e-6, atol=1e-6, t_pre=0.5):
+        self.model, self.data = model, data
+        dae = model.dae
+        self.dae = dae
+        self.opts = model.solver_options(rtol=rtol, atol=atol, chunk=250)
+        t = data.t
+        self.t0, self.t_end = float(t[0]), float(t[-1])
+        self.dt = data.dt
+        self.uniform = data.uniform()
+        n = int(round((self.t_end - self.t0) / self.dt))
+        self.grid = self.t0 + self.dt * np.arange(n + 1)
+        self.t_end = float(self.grid[-1])
+        units = {d.name: d.unit for d in dae.u}
+        signals = {name: Samples(t, v) for name, v in data.inputs.items()}
+        self.cycle = Cycle("replay", self.t_end - self.t0, self.dt, source=str(data.path), signals=signals)
+        self.inputs = self.cycle.bind(units)
+        self.t_pre = t_pre
+        self.names = data.names
+        self.x0 = initial_states(dae, data)
+        self.base_params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
+        self.wall = 0.0
+        self.runs = 0
+
+    def params(self, values: dict | None = None) -> dict:
+        p = dict(self.base_params)
+        for k, v in (values or {}).items():
+            if k not in p:
+                raise DiagnosisError(f"parameter {k} is not in the model's equations{nearest(k, p)}")
+            p[k] = v
+        return p
+
+    def run(self, values: dict | None = None) -> ReplayResult | None:
+        """Simulate with parameter values {dotted name: SI}. None when IDAS fails (a parameter far off)."""
+        w0 = time.perf_counter()
+        self.runs += 1
+        try:
+            sol, n_pre, init = run_settled(self.model, self.t0, self.t_end, self.dt, self.inputs,
+                                           self.params(values), self.x0, self.opts, self.t_pre)
+        except SimulationError:
+            return None
+        finally:
+            self.wall += time.perf_counter() - w0
+        Y = np.empty((len(self.names), len(self.data.t)))
+        for i, name in enumerate(self.names):
+            y = sol[name][n_pre:]
+            Y[i] = y if (self.uniform and len(y) == len(self.data.t)) else np.interp(self.data.t, sol.t[n_pre:], y)
+        return ReplayResult(Y, sol, init)
+
+
+def initial_states(dae, data: MeasuredData) -> dict:
+    """Measured states at the start: the mean over the initial rest (inputs constant, at most 0.5 s)."""
+    t = data.t
+    n = len(t)
+    still = n
+    for v in data.inputs.values():
+        span = np.nanmax(v) - np.nanmin(v)
+        moved = np.flatnonzero(np.abs(v - v[0]) > 1e-6 * max(span, 1e-12))
+        if moved.size:
+            still = min(still, int(moved[0]))
+    still = max(1, min(still, int(np.searchsorted(t, t[0] + 0.5)) + 1, n))
+    x0 = {}
+    names = set(dae.x_names)
+    for name, y in data.measurements.items():
+        if name in names:
+            seg = y[:still]
+            seg = seg[np.isfinite(seg)]
+            if seg.size:
+                x0[name] = float(np.mean(seg))
+    return x0
+
+
+def run_settled(model: Model, t0, t_end, dt, inputs, params, x0, opts, t_pre=0.5):
+    """(Solution from t0 - t_pre, number of pre-roll points, how it was initialised).
+
+    One deterministic procedure for every run, so that a fit's objective stays continuous in the parameters and a
+    synthetic record and its diagnosis start alike: the run starts t_pre seconds before the record with the inputs
+    held at their t0 values and lets the model settle from its start values (measured states x0 in their place).
+    The states a steady start would hold (positions, accumulator charge) drift a little while the rest settles; when
+    x0 gives their measured values at t0, a first short pre-roll measures that drift and the run starts from
+    x0 - drift, so they arrive at t0 where they were measured. The drift is measured at every parameter set: it
+    depends on them (a leak drains the accumulator during the pre-roll), and a drift taken from other parameters
+    would hand the fit a spurious knob on the initial state. (A Newton steady start would be exact, but with
+    Stribeck friction, tanh(gamma v) with gamma = 1000 s/m, it fails from ordinary start values, and switching
+    between two initialisations inside a fit makes the least-squares objective jump.)"""
+    sim = model.simulator
+    dae = model.dae
+    x0 = dict(x0 or {})
+    n_pre = max(1, int(round(t_pre / dt)))
+    t_start = t0 - n_pre * dt
+
+    def held(t):
+        return inputs(np.maximum(np.asarray(t, float), t0))
+
+    start = dict(x0)
+    fixed = [d.name for d in dae.x if d.steady == "fixed" and d.name in x0]
+    how = f"settled {n_pre * dt:g} s with the inputs held"
+    if fixed:
+        try:
+            pre = sim.run(t0, dt, held, params, False, opts, x0=start, t0=t_start)
+        except SimulationError as exc:
+            raise SimulationError(f"no initial state for the record: the model does not settle with the inputs "
+                                  f"held at their first values ({exc})") from None
+        drift = {name: float(pre[name][-1]) - x0[name] for name in fixed}
+        for name in fixed:
+            start[name] = x0[name] - drift[name]
+        how += ", " + ", ".join(fixed) + " started so as to reach their measured values at t0"
+    try:
+        sol = sim.run(t_end, dt, held, params, False, opts, x0=start, t0=t_start)
+    except SimulationError as exc:
+        if exc.partial is not None and exc.partial.t[-1] < t0:
+            raise SimulationError(f"no initial state for the record: the model does not settle with the inputs "
+                                  f"held at their first values ({exc})") from None
+        raise
+    return sol, n_pre, how
+
+
+class SolutionTail:
+    """A Solution seen from its n-th point on (the record after the pre-roll)."""
+
+    def __init__(self, sol, n):
+        self._sol, self._n = sol, n
+        self.t = sol.t[n:]
+
+    def __getitem__(self, name):
+        return self._sol[name][self._n:]
+
+    def __contains__(self, name):
+        return name in self._sol

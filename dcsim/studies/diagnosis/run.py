@@ -1,0 +1,299 @@
+"""Diagnosis: where a model and a measured record disagree, which physical effect is missing, and how much of the
+gap it closes.
+
+    from dcsim.studies.diagnosis import diagnose
+    report = diagnose("models/diagnosis_rig.yaml", "data/diagnosis/record.csv", out_dir="results/diag")
+
+Workflow (`dcsim diagnose MODEL --data DATA.csv [--out DIR] [--max-effects N]`):
+
+1. Replay. The record's input columns (commands, loads) become the cycle, `Samples` in a `Cycle(signals=...)`; the
+   model is simulated on the record's time grid (run_settled: a 0.5 s settling pre-roll with the inputs held, the
+   held states - positions, accumulator charge - arriving at t0 at their measured values, the mean over the
+   record's initial rest). Those measured initial values carry the noise of a few samples; they are nuisance
+   parameters, profiled out of every residual (linearised, the same for the model as is and every candidate), so
+   that no candidate can "explain" an initial offset.
+2. Gap. Residuals (simulated - measured) / sensor noise per measured signal; the normalised RMS is 1 at the noise
+   floor. Where the excess over the noise sits: which signals, which time windows, which operating regions (low
+   velocity and reversals, standstill, high pressure, high flow, pumping, motoring, accumulator charging and
+   discharging, load reversal, fast transients), from the simulation of the model as it is.
+3. Candidates. The effect library (effects.EFFECTS) as data: options to switch on, 1-2 physical
+   parameters to fit. A candidate model is the user's YAML with the effect applied through Model.set.
+4. Screening, then fitting. Every applicable candidate gets a finite-difference sensitivity of the IDAS run at its
+   start guess and one Gauss-Newton step linearised in the effect's natural coordinate (the deviation from the
+   value where it vanishes, or the lag 1/f_bw): the predicted gain says how much of the gap the effect can close at
+   all (an effect that cannot change the signals where the gap is predicts nothing and is ruled out). The best few
+   (N_FULL) are then fitted by Levenberg-Marquardt on the training part of the record (finite-difference Jacobians
+   of whole IDAS runs, bounds by projection, log scaling for parameters spanning decades). Effects that shift a
+   resonance or a valve event (entrained_air, swash_lag, check_valve_cracking) make the least squares multimodal:
+   they are first scanned on a log grid and fitted on low-pass filtered residuals (a 0.3 s moving average, which
+   makes the objective unimodal around the right value), then polished on the full residuals. Why not a
+   multiple-shooting NLP: with 1-2 parameters a whole-record IDAS run takes 0.1-0.3 s and a Jacobian 1-2 more, the
+   closed position loop keeps single shooting stable, and it converges in 2-6 iterations without hundreds of
+   shooting states and a second initialisation; the filtered continuation does what short windows would.
+   Candidates are screened and fitted in parallel processes (workers, default min(2, cores)).
+5. Choice. Ranking by BIC = chi^2 + k ln N on the noise-normalised residuals. An effect is *significant* when its
+   BIC margin over the model as it is exceeds SIG_MARGIN after correcting the sample count for the residuals'
+   serial correlation (N_eff = N (1 - rho_1) / (1 + rho_1), i.e. the chi^2 gain is scaled by N_eff / N), and the
+   improvement holds on the held-out blocks (every third HOLDOUT_BLOCK-second block of the record, not used in the
+   fit): there it must gain at least a quarter of what it changes (a true effect gains about as much as it changes
+   the prediction, a fit to noise loses); a candidate that hardly changes the held-out blocks is judged by the rest.
+   It *explains* the gap when the normalised RMS after is within EXPLAINED_RMS of the noise floor and it removes at
+   least EXPLAINED_SHARE of the excess chi^2 (or what is left is within the 3-sigma chi^2 scatter of white noise).
+   A special case of a richer candidate (coulomb_friction in stribeck_friction) that explains the record as well
+   is preferred (parsimony). Two significant candidates within AMBIG_MARGIN of each other are `ambiguous`: the
+   report lists both, where their predictions differ most, the excitation that separates them and, if one exists,
+   an unmeasured signal that would. A significant candidate that does not explain the gap is not claimed: the
+   verdict is `none` with the best partial candidate named (an effect outside the library, or several effects: try
+   --max-effects 2). With --max-effects N the chosen effect is kept and the search repeats with joint fits (all
+   parameters of the chosen effects refitted together); after each addition every earlier pick is tested for
+   removal, so a greedy first pick that the joint fit makes redundant is dropped.
+6. Output: diagnosis.json, model_augmented.yaml (the user's YAML text with the options and fitted values written
+   in, only when an effect is chosen), residuals.png, before_after.png, and a short printed report.
+
+Synthetic records with a hidden effect: make_hidden_effect_record() (scripts/make_hidden_effect_data.py).
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dcsim.api import load_model
+from dcsim.core.component import nearest
+from dcsim.foundations.jsonfile import write_json
+from dcsim.io.measured import read_measured
+from dcsim.studies.diagnosis.augmented import write_augmented_yaml
+from dcsim.studies.diagnosis.decide import bic, decide, effective_gain, screen_note, suggest_test
+from dcsim.studies.diagnosis.effects import EFFECTS, applicability
+from dcsim.studies.diagnosis.fit import Fitted, Problem
+from dcsim.studies.diagnosis.report import build_report, fmt_params, format_report, gap_text, rank_entry
+from dcsim.studies.diagnosis.settings import N_FULL, SIG_MARGIN, DiagnosisError, diagnosis_workers
+from dcsim.studies.diagnosis.statistics import (count, holdout_mask, initial_state_sensitivity, lag1, regions,
+                                                rms_table, where)
+from dcsim.studies.diagnosis.workers import RecordFit, open_pool, run_tasks
+
+
+def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=None, sidecar=None,
+             allow_missing=False, plots=True, log=print, rtol=1e-6, overrides: dict | None = None,
+             n_full: int = N_FULL, workers: int | None = None) -> dict:
+    """Run the diagnosis. Returns the report dict (also written to out_dir/diagnosis.json when out_dir is given).
+
+    effects: a subset of the library to consider (default all); workers: processes for the candidate fits
+    (default min(2, cores), or the environment variable DCSIM_WORKERS)."""
+    wall0 = time.perf_counter()
+    log = log or (lambda *a, **k: None)
+    model_path = Path(model_path)
+    pool_ids = _library_subset(effects)
+    data = probe_data(model_path, data_path, sidecar, allow_missing, overrides)
+    log(f"dcsim diagnose: model {model_path}, data {data.path} ({data.t[-1] - data.t[0]:.3g} s, {len(data.t)} "
+        f"samples, {len(data.names)} measured signals: {', '.join(data.names)})")
+    for w in data.warnings:
+        log(f"  warning: {w}")
+    ctx, base = _baseline(model_path, data, overrides, rtol)
+    fit0 = ctx.fitted(base, base.theta, "base")
+    res0 = base.solution(base.theta)
+    N = count(fit0.E)
+    rms_before = rms_table(fit0.E, data.names)
+    reg = regions(res0.sol, data, base.model)
+    gap = where(fit0.E, data, reg)
+    log("  " + gap_text(rms_before, gap))
+    pool = open_pool(ctx, diagnosis_workers() if workers is None else workers)
+    stats = {"simulations": 1, "sim_s": base.replay.wall, "candidates_screened": 0, "candidates_fitted": 0,
+             "workers": pool.workers}
+    with pool:
+        search = _search(pool, ctx, base, fit0, reg, pool_ids, max_effects, n_full, N, stats, log)
+    chosen, current, verdict, rounds, overturned = search
+    explained = bool(verdict and verdict.get("verdict") == "effect" and verdict.get("explained"))
+    final_prob = after_res = None
+    if explained:
+        final_prob = Problem(tuple(chosen), model_path, data, current.values(), overrides, rtol)
+        final_prob.nuisance = ctx.nuisance
+        after_res = final_prob.solution(current.theta)
+        stats["simulations"] += 1
+    report = build_report(model_path, data, fit0, current, chosen, verdict, rounds, overturned, gap, rms_before, N,
+                          base, res0, stats)
+    if out_dir is not None:
+        _write_files(Path(out_dir), report, model_path, data, final_prob, current, fit0, gap, reg, res0, after_res,
+                     plots)
+    report["timing"]["wall_s"] = round(time.perf_counter() - wall0, 2)
+    if out_dir is not None:
+        write_json(Path(out_dir) / "diagnosis.json", report)
+    log(format_report(report))
+    return report
+
+
+def _library_subset(effects) -> list:
+    pool_ids = list(effects) if effects else list(EFFECTS)
+    unknown = [e for e in pool_ids if e not in EFFECTS]
+    if unknown:
+        raise DiagnosisError(f"unknown effect(s) {', '.join(unknown)}{nearest(unknown[0], EFFECTS)}; the library: "
+                             f"{', '.join(EFFECTS)}")
+    return pool_ids
+
+
+def probe_data(model_path, data_path, sidecar, allow_missing, overrides):
+    """The measured record, read against the model's outputs (units) and inputs."""
+    m = load_model(model_path, overrides, refuse_machine="the diagnosis")
+    dae = m.dae
+    units = dict(zip(dae.y_names, dae.y_units))
+    return read_measured(data_path, units, dae.u_names, sidecar=sidecar, allow_missing=allow_missing)
+
+
+def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem]:
+    """The record's fitting context and the model as is, with the initial states profiled out (nuisance)."""
+    hold = holdout_mask(data.t)
+    train_cols, hold_cols = np.flatnonzero(~hold), np.flatnonzero(hold)
+    plain = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols)
+    base = plain.problem((), None)
+    E_raw = base.evaluate(base.theta)
+    if E_raw is None:
+        raise DiagnosisError(f"{model_path}: the model does not simulate the record {data.path} (IDAS failed); "
+                             f"check the inputs and the initial state")
+    nuis_names, S = initial_state_sensitivity(base, E_raw)
+    nuisance = (nuis_names, S, train_cols) if nuis_names else None
+    ctx = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols, nuisance)
+    return ctx, ctx.problem((), None)
+
+
+def _search(pool, ctx: RecordFit, base: Problem, fit0: Fitted, reg, pool_ids, max_effects, n_full, N, stats, log):
+    """The rounds: each adds the effect that explains most of what is left, until one explains the gap, none is
+    significant, or two are ambiguous. Returns (chosen, current fit, verdict, rounds, overturned)."""
+    chosen: list[str] = []
+    current = fit0
+    rounds, overturned = [], []
+    verdict = None
+    for rnd in range(1, max(1, max_effects) + 1):
+        ranking, fitted = _round(pool, ctx, base.model, chosen, current, pool_ids, n_full, N, stats, log)
+        decision = decide(current, fitted, N, fit0, ctx.hold)
+        if decision["verdict"] == "ambiguous":
+            decision["suggested_test"] = suggest_test(decision["candidates"], ctx.data, reg, ctx.data.names,
+                                                      ctx.model_path, ctx.overrides, ctx.rtol, ctx.nuisance)
+        rounds.append({"round": rnd, "base": list(chosen), "decision": decision["verdict"],
+                       "ranking": [rank_entry(r, current, N, ctx.train) for r in ranking]})
+        verdict = decision
+        if decision["verdict"] in ("none", "ambiguous"):
+            break
+        decision = _drop_redundant(pool, ctx, chosen, decision, N, stats, log, overturned)
+        verdict = decision
+        chosen = list(decision["best"].effects)
+        current = decision["best"]
+        if decision.get("explained"):
+            break
+    return chosen, current, verdict, rounds, overturned
+
+
+def _drop_redundant(pool, ctx: RecordFit, chosen, decision, N, stats, log, overturned) -> dict:
+    """Backward check: is each earlier pick still needed once the new effect is in? (a greedy first pick that the
+    joint fit makes redundant is dropped)"""
+    best = decision["best"]
+    new_effects = list(best.effects)
+    for e in list(chosen):
+        if len(new_effects) < 2:
+            break
+        rest = tuple(x for x in new_effects if x != e)
+        vals = {k: v for k, v in best.values().items() if not any(k in s.keys for s in best.slots if s.effect == e)}
+        spec = {"kind": "fit", "effects": rest, "values": vals,
+                "theta": [vals.get(s.keys[0], s.start) for s in ctx.problem(rest, vals).slots]}
+        out = run_tasks(pool, [spec])[0]
+        alt = out.get("fitted")
+        stats["simulations"] += out.get("runs", 0)
+        if alt is not None and effective_gain(alt, best, lag1(best.E)) < SIG_MARGIN + (best.k - alt.k) * math.log(N):
+            overturned.append({"dropped": e, "after_adding": decision["effect"], "bic_with": bic(best, N),
+                               "bic_without": bic(alt, N)})
+            log(f"  the joint fit makes {e} redundant: dropped")
+            best, new_effects = alt, list(rest)
+            decision = dict(decision, best=best, effect=" + ".join(rest))
+    return decision
+
+
+def _round(pool, ctx: RecordFit, model, chosen, current: Fitted, pool_ids, n_full, N, stats, log):
+    """Screen every remaining effect added to the current set, fit the best few fully. Returns (ranking, fitted)."""
+    t0 = time.perf_counter()
+    values = current.values()
+    entries, specs = _screen_specs(model, chosen, values, pool_ids)
+    live = []
+    for spec, res in zip(specs, run_tasks(pool, specs)):
+        entry = next(e for e in entries if e["effect"] == spec["new"])
+        _count_runs(stats, res)
+        if "error" in res or res.get("fitted") is None:
+            entry.update(status="failed", note=res.get("error", "the model does not run at the screening point"))
+            continue
+        entry["fitted"] = res["fitted"]
+        sc = res["fitted"].screen
+        entry["gain"] = current.chi2_train - min(res["fitted"].chi2_train, sc.get("predicted", math.inf))
+        entry["gain_screen"] = entry["gain"]
+        live.append(entry)
+    stats["candidates_screened"] += len(live)
+    live.sort(key=lambda e: -e["gain"])
+    best_gain = max([e["gain"] for e in live] + [0.0])
+    excess = max(current.chi2_train - count(current.E, ctx.train), 1.0)
+    to_fit = [e for i, e in enumerate(live) if i < n_full and e["gain"] > 0 and (i < 2 or e["gain"] > 0.25 * best_gain)]
+    fit_specs = [{"kind": "fit", "effects": e["fitted"].effects, "values": values, "theta": list(e["fitted"].theta),
+                  "screen": e["fitted"].screen} for e in to_fit]
+    fitted = []
+    for e, res in zip(to_fit, run_tasks(pool, fit_specs)):
+        _count_runs(stats, res)
+        if "error" in res or res.get("fitted") is None:
+            e.update(status="failed", note=res.get("error", "the fit does not run"))
+            continue
+        f = res["fitted"]
+        e["fitted"], e["status"] = f, "fitted"
+        fitted.append(f)
+        log(f"  fitted {' + '.join(f.effects):40s} RMS {math.sqrt(f.chi2_all / N):7.3f}  {fmt_params(f.params())}"
+            f"  ({f.iterations} iterations)")
+    for e in live:
+        if e["status"] == "screened":
+            e["status"] = "screened out"
+            e["note"] = screen_note(e["fitted"].screen, e["gain"], excess, best_gain)
+    stats["candidates_fitted"] += len(fitted)
+    log(f"  round {len(chosen) + 1}: {len(live)} candidates screened, {len(fitted)} fitted in "
+        f"{time.perf_counter() - t0:.1f} s")
+    return entries, fitted
+
+
+def _screen_specs(model, chosen, values, pool_ids) -> tuple[list, list]:
+    """The ranking entries of every library effect not yet chosen (excluded, not applicable or to be screened) and
+    the screening tasks of the applicable ones."""
+    groups = {EFFECTS[e].group for e in chosen if EFFECTS[e].group}
+    entries, specs = [], []
+    for eid in pool_ids:
+        if eid in chosen:
+            continue
+        eff = EFFECTS[eid]
+        if eff.group and eff.group in groups:
+            others = ", ".join(e for e in chosen if EFFECTS[e].group == eff.group)
+            entries.append({"effect": eid, "status": "excluded", "note": f"excludes the chosen {others}"})
+            continue
+        why = applicability(model, eff)
+        if why:
+            entries.append({"effect": eid, "status": "not applicable", "note": why})
+            continue
+        entries.append({"effect": eid, "status": "screened"})
+        specs.append({"kind": "screen", "effects": tuple(chosen) + (eid,), "values": values, "new": eid})
+    return entries, specs
+
+
+def _count_runs(stats, res):
+    stats["simulations"] += res.get("runs", 0)
+    stats["sim_s"] += res.get("sim_s", 0.0)
+
+
+def _write_files(out: Path, report, model_path, data, final_prob, current, fit0, gap, reg, res0, after_res, plots):
+    """model_augmented.yaml (only with an explaining effect; an older one removed otherwise) and the plots."""
+    out.mkdir(parents=True, exist_ok=True)
+    report["files"] = {"diagnosis": str(out / "diagnosis.json")}
+    aug = out / "model_augmented.yaml"
+    if final_prob is not None:
+        write_augmented_yaml(model_path, final_prob, current.theta, aug, data.path)
+        report["files"]["model_augmented"] = str(aug)
+    elif aug.exists():
+        aug.unlink()  # an earlier run's augmented model would contradict this report
+    if plots:
+        from dcsim.plots.diagnosis import plot_before_after, plot_residuals
+
+        E_after = current.E if final_prob is not None else None
+        report["files"]["residuals"] = str(plot_residuals(data, fit0.E, gap, reg, out / "residuals.png", E_after))
+        report["files"]["before_after"] = str(plot_before_after(data, res0, after_res, report,
+                                                                out / "before_after.png"))

@@ -1,0 +1,39 @@
+"""The diagnosis's thresholds, the rig it was made for (default model, cycle, sensor noise), and its error."""
+from __future__ import annotations
+
+import os
+
+from dcsim.foundations import resources
+from dcsim.foundations.parallel import default_workers
+
+SIG_MARGIN = 10.0  # BIC units: "very strong" evidence (Kass & Raftery)
+AMBIG_MARGIN = 10.0  # two candidates closer than this are not told apart by the record
+EXPLAINED_RMS = 1.5  # normalised RMS after, in multiples of the noise floor
+EXPLAINED_SHARE = 0.7  # share of the excess chi^2 an explaining effect removes
+HOLDOUT_BLOCK = 0.05  # s; every third block is held out of the fit (short: a valve event lasts 0.1-0.3 s)
+N_FULL = 3  # candidates fitted fully after screening
+LOWPASS_S = 0.3  # s, moving average of the residuals in the first stage of a multimodal fit
+MAX_DEFAULT_WORKERS = 2  # a diagnosis fits 2-3 candidates a round: more processes would mostly wait
+DEFAULT_MODEL = resources.shipped("models/diagnosis_rig.yaml")
+DEFAULT_CYCLE = resources.shipped("cycles/diagnosis_excitation.yaml")
+
+# what the diagnosis rig measures, with the sensor noise (standard deviation, SI) of the synthetic records
+SENSOR_NOISE = {
+    "load.x": 0.02e-3,  # linear encoder, 0.02 mm
+    "cyl.pA": 0.2e5, "cyl.pB": 0.2e5,  # 400 bar transducers, 0.05 % FS
+    "pump.A.p": 0.2e5, "pump.B.p": 0.2e5,
+    "acc.p": 0.05e5,  # 40 bar transducer on the low-pressure line
+    "pump.eps": 0.002,  # swash angle sensor, 0.2 % of full displacement
+    "shaft.M": 0.2,  # torque meter, 0.2 N m
+}
+
+
+class DiagnosisError(ValueError):
+    """A diagnosis that cannot run: the message says what is missing."""
+
+
+def diagnosis_workers() -> int:
+    """Processes for the candidate fits: DCSIM_WORKERS if set, else the cores, at most MAX_DEFAULT_WORKERS."""
+    if os.environ.get("DCSIM_WORKERS"):
+        return default_workers()
+    return min(MAX_DEFAULT_WORKERS, default_workers())

@@ -1,0 +1,131 @@
+"""The work the candidate screening and fitting hands to worker processes, and the state each worker keeps.
+
+A RecordFit holds what every task on one record needs (model path, record, training and held-out columns, the
+profiled initial states) and caches the candidate Problems it built. The main process keeps its own; each spawned
+worker builds one from the pool's initializer (init_worker) and runs run_task for every spec it is given.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dcsim.foundations.parallel import WorkerPool
+from dcsim.solve.simulate import SimulationError
+from dcsim.studies.diagnosis.fit import Fitted, Problem, SubProblem
+from dcsim.studies.diagnosis.settings import DiagnosisError
+from dcsim.studies.diagnosis.statistics import chi2
+
+MAX_CACHED_PROBLEMS = 24  # candidate models kept per process (each holds a built DAE and integrator)
+
+
+@dataclass
+class RecordFit:
+    """Everything a candidate's screening or fit on one record needs, and the Problems built so far."""
+
+    model_path: object
+    data: object  # MeasuredData
+    overrides: dict | None
+    rtol: float
+    train: np.ndarray  # training columns (samples)
+    hold: np.ndarray  # held-out columns
+    nuisance: tuple | None = None  # (state names, sensitivities, training columns), see profile_initial_states
+    problems: dict = field(default_factory=dict)
+
+    def init_args(self) -> tuple:
+        """The arguments of init_worker that rebuild this (without its cache) in a worker process."""
+        return (self.model_path, self.data, self.overrides, self.rtol, self.train, self.hold, self.nuisance)
+
+    def problem(self, effects, values) -> Problem:
+        key = (tuple(effects), tuple(sorted((values or {}).items())))
+        if key not in self.problems:
+            if len(self.problems) > MAX_CACHED_PROBLEMS:
+                self.problems.clear()
+            prob = Problem(effects, self.model_path, self.data, values, self.overrides, self.rtol)
+            prob.nuisance = self.nuisance
+            self.problems[key] = prob
+        return self.problems[key]
+
+    def fitted(self, prob: Problem, theta, how, stderr=None, screen=None, iterations=0) -> Fitted | None:
+        E = prob.evaluate(theta)
+        if E is None:
+            return None
+        return Fitted(prob.effects, prob.slots, np.asarray(theta, float), E, chi2(E, self.train),
+                      chi2(E, self.hold), chi2(E), prob.k, how, list(stderr or []), dict(screen or {}), iterations)
+
+
+_WORKER: RecordFit | None = None  # this process's state as a worker (set by init_worker or use_in_process)
+
+
+def init_worker(*args):
+    """Pool initializer in a spawned worker: the record and settings, once."""
+    global _WORKER
+    _WORKER = RecordFit(*args)
+
+
+def use_in_process(record_fit: RecordFit):
+    """Pool initializer when the tasks run in this process: they share the main process's Problems."""
+    global _WORKER
+    _WORKER = record_fit
+
+
+def open_pool(record_fit: RecordFit, workers: int) -> WorkerPool:
+    if workers > 1:
+        return WorkerPool(workers, init_worker, record_fit.init_args())
+    return WorkerPool(1, use_in_process, (record_fit,))
+
+
+def run_tasks(pool: WorkerPool, specs: list) -> list:
+    """The results of run_task for every spec, in order; an unexpected error in a task is raised here."""
+    if not specs:
+        return []
+    results = pool.map(run_task, specs)
+    for res in results:
+        if isinstance(res, BaseException):
+            raise res
+    return results
+
+
+def run_task(spec: dict) -> dict:
+    """One unit of work: 'screen' a candidate (one linearised step), or 'fit' it (Levenberg-Marquardt)."""
+    ctx = _WORKER
+    t0 = time.perf_counter()
+    out = {"spec": {k: v for k, v in spec.items() if k != "values"}}
+    try:
+        prob = ctx.problem(spec["effects"], spec.get("values"))
+        runs0, wall0 = prob.replay.runs, prob.replay.wall
+        out["fitted"] = _screen(ctx, prob, spec) if spec["kind"] == "screen" else _fit(ctx, prob, spec)
+        out["runs"], out["sim_s"] = prob.replay.runs - runs0, prob.replay.wall - wall0
+    except DiagnosisError as exc:
+        out["error"] = str(exc)
+    except SimulationError as exc:
+        out["error"] = f"the model does not simulate the record: {exc}"
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def _screen(ctx: RecordFit, prob: Problem, spec: dict) -> Fitted | None:
+    """Screen the newly added effect only (the ones chosen before held at their current values)."""
+    idx = [j for j, s in enumerate(prob.slots) if s.effect == spec["new"]]
+    sub = SubProblem(prob, idx) if len(idx) < prob.k else prob
+    sc = sub.screen(ctx.train)
+    full = sub.full if sub is not prob else (lambda th: np.asarray(th, float))
+    sc["theta"], sc["theta_step"] = list(full(sc["theta"])), list(full(sc["theta_step"]))
+    return ctx.fitted(prob, sc["theta"], "screened", screen=sc)
+
+
+def _fit(ctx: RecordFit, prob: Problem, spec: dict) -> Fitted | None:
+    start = np.asarray(spec["theta"], float)
+    if prob.multimodal:  # continuation: the low-pass filtered objective first, then the full one from there
+        prob.lowpass = prob.lowpass_samples
+        try:
+            start = prob.line_search(start, ctx.train)
+            if prob.k > 1:
+                start = prob.fit(start, ctx.train, max_iter=4)["theta"]
+        finally:
+            prob.lowpass = 0
+    elif spec.get("screen") and "theta_step" in spec["screen"]:
+        start = prob.step_start(spec["screen"], ctx.train)
+    res = prob.fit(start, ctx.train, max_iter=spec.get("max_iter", 10))
+    return ctx.fitted(prob, res["theta"], "fit", res["stderr"], spec.get("screen"), res["iterations"])
