@@ -4,6 +4,7 @@
 #   dp_reverse: R2 = 0.99951, RMS = 0.02404 bar, worst error -0.07495 bar (measured 2.415 bar) at Q = 48 L/min, T = 40 degC
 #   note: opening pressure fixed at 1.5 bar
 model: pilot operated check valve, dp(Q) polynomials per direction (paper Fig. 6), dcsim.losses.check_valve
+oil: {name: HLP32, nu_40: 32 cSt, nu_100: 5.4 cSt}   # the (synthetic) measurement's oil, CSV header
 source: fitted to data/check_valve_NG10.csv
 open_width: 0.05 bar
 reg_width: 0.001 bar

@@ -4,6 +4,7 @@
 #   M_S: R2 = 0.99887, RMS = 0.03891 N*m, worst error 0.1345 N*m (measured 1.718 N*m) at eps = 0.8, omega = 1000 rpm, dp = 180 bar, T = 60 degC
 model: pump loss map, Eq. 1 of Rahmfeld & Ivantysynova, symmetric four-quadrant basis (dcsim.losses.pump_map); K is dimensionless,
   normalised by Q_ref = V_max*omega_ref and M_ref = V_max*dp_ref
+oil: {name: HLP32, nu_40: 32 cSt, nu_100: 5.4 cSt}   # the (synthetic) measurement's oil, CSV header
 source: fitted to data/pump_map_10cc.csv
 V_max: 10.5 cm3/rev
 omega_ref: 5000 rpm

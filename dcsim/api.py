@@ -8,17 +8,24 @@
 """
 from __future__ import annotations
 
+import difflib
 import html
+import sys
 
+from dcsim.components import COMPONENT_TYPES
 from dcsim.core.assembly import assemble
-from dcsim.core.component import Component, ModelError, nearest
+from dcsim.core.component import Component, ModelError, nearest, walk
+from dcsim.cycles.coverage import check_coverage, default_inputs
 from dcsim.cycles.cycle import Cycle
-from dcsim.io.model_yaml import YamlError, build_system, mark_design, merged_model_dict
-from dcsim.foundations.units import to_si
-from dcsim.solve.simulate import SimulationError, Simulator, SolverOptions
+from dcsim.io.model_yaml import FLUID_KEYS, YamlError, build_system, mark_design, merged_model_dict
+from dcsim.foundations.resources import find_input
+from dcsim.foundations.units import UnitError, to_display, to_si
+from dcsim.solve.limits import check_travel
+from dcsim.solve.simulate import (SimulationError, Simulator, SolverOptions, SteadyStartError,
+                                  command_line_tolerances, per_variant)
 
 RUN_KEYS = {"cycle": None, "rtol": "1", "atol": "1", "steady_start": None, "chunk": None, "max_step": "s",
-            "algebraic_error_test": None}
+            "algebraic_error_test": None, "default_inputs": None}
 
 
 class Model:
@@ -37,13 +44,18 @@ class Model:
     @classmethod
     def load(cls, path, overrides: dict | None = None, system: str | None = None) -> "Model":
         """Load a model YAML. `system` picks the variant of a machine file (e.g. 'dc' or 'ls')."""
-        data, path = merged_model_dict(path)
+        data, path = merged_model_dict(find_input(path, "models"))  # a user's file, else the shipped one
         machine = None
         if "builder" in data:
             from dcsim.machines import BUILDERS
 
             if data["builder"] not in BUILDERS:
                 raise YamlError(f"{path}: builder: unknown builder '{data['builder']}'; known: {', '.join(BUILDERS)}")
+            # fluid.* overrides change the machine's one fluid before anything is built from it
+            fluid_over = {k.split(".", 1)[1]: v for k, v in (overrides or {}).items() if k.startswith("fluid.")}
+            if fluid_over:
+                data = {**data, "fluid": {**(data.get("fluid") or {}), **fluid_over}}
+            overrides = {k: v for k, v in (overrides or {}).items() if not k.startswith("fluid.")}
             machine = BUILDERS[data["builder"]](data, path)
             variant = system or machine.default_system
             built = machine.system(variant)
@@ -53,6 +65,7 @@ class Model:
             if system is not None:
                 raise YamlError(f"{path}: --system {system}: this model has no system variants")
             variant = None
+            check_overrides(data, path, overrides)
             built = build_system(data, path, overrides)
         run = data.get("run") or {}
         for key in run:
@@ -69,7 +82,7 @@ class Model:
                 try:
                     model.set(key, value)
                 except ModelError as exc:
-                    raise YamlError(f"--set {key}: {exc}") from None
+                    raise YamlError(f"--set {key}: {exc}") from None  # named as the user's --set
         return model
 
     machine = None
@@ -88,6 +101,7 @@ class Model:
                 self._dae = assemble(self.system, self.name)
             except ModelError as exc:
                 raise ModelError(f"{self.source}: {exc}") from None
+            refuse_open_ports(self._dae.report, self.data, self.source)
             self._sim = Simulator(self._dae)
         return self._dae
 
@@ -102,11 +116,16 @@ class Model:
     def set(self, key: str, value):
         """Set 'comp.param' to a number (SI) or a unit string. Parameters change without a rebuild. Parameters
         linked to it (a machine's pump size and its controller's feedforward) are set to the same value."""
+        names = self.settable_names()
+        if key not in names:  # the suggestion comes from every name, ignoring case ('cyl.d_k' -> 'cyl.d_K')
+            raise ModelError(f"no parameter '{key}' in {self.source}{nearest_name(key, names)}")
         self._set_one(key, value)
         for linked in self.links.get(key, ()):
             self._set_one(linked, value)
 
     def _set_one(self, key: str, value):
+        if self.machine is not None and self.machine.owns(key):
+            return self._set_machine(key, value)
         comp_path, _, param = key.rpartition(".")
         comp = self.system[comp_path]
         if param in comp.params:
@@ -125,6 +144,29 @@ class Model:
         else:
             comp.set(param, value)  # raises with the nearest valid name
 
+    def settable_names(self) -> list[str]:
+        """Every name `set` (and --set) takes: each component's parameters and options as 'comp.param'."""
+        return [f"{c.path}.{name}" for c in walk(self.system) if c.path for name in (*c.params, *c.options)]
+
+    def _set_machine(self, key: str, value):
+        """A machine-level parameter (mech.*, fuel.*; dcsim/machines/params.py): the machine is built again with
+        it, and every parameter set before is set again on the new system."""
+        machine = self.machine.with_parameter(key, value)
+        if machine is self.machine:  # a fuel constant, or the value it has: no rebuild
+            comp_path, _, param = key.rpartition(".")
+            self.system[comp_path].set(param, value)
+            self._overrides[key] = self.get(key)
+            return
+        self.machine = machine
+        self.system = self.machine.system(self.variant)
+        if self.variant == "dc":
+            mark_design(self.system, self.data.get("design"), self.source)
+        self._overrides[key] = self.get(key)
+        for other, v in list(self._overrides.items()):
+            if not self.machine.owns(other):
+                self._set_one(other, v)
+        self._dae = self._sim = None
+
     @property
     def overrides(self) -> dict:
         """Every 'comp.param' (parameter or option) set on this model since it was loaded, with its value."""
@@ -134,8 +176,23 @@ class Model:
         comp_path, _, param = key.rpartition(".")
         return self.system[comp_path].values[param]
 
+    def display_value(self, key: str, value: float | None = None) -> str:
+        """'cp.V = 0.3831 cm3/rev': a parameter (its current value, or `value` in SI) in display units."""
+        comp_path, _, param = key.rpartition(".")
+        value = self.get(key) if value is None else value
+        decl = self.system[comp_path].params.get(param) if comp_path else None
+        if decl is None:
+            return f"{key} = {value:.4g}"
+        shown, unit = to_display(value, decl.unit)
+        return f"{key} = {float(shown):.4g}" + ("" if unit == "1" else f" {unit}")
+
+    def default_inputs(self) -> set[str]:
+        """The inputs a cycle may leave out (held at 0): the model file's run.default_inputs, checked."""
+        return default_inputs(self.run_settings, self.variant, self.dae.u_names, self.source)
+
     def check(self) -> dict:
         dae = self.dae
+        self.default_inputs()  # names that are no input of the model are a fault `dcsim check` reports
         return {**dae.report, "model": self.source,
                 "nominal_scales": {d.name: [d.nominal, d.unit] for d in dae.x + dae.z}}
 
@@ -145,8 +202,8 @@ class Model:
         opts = SolverOptions(rtol=float(s.get("rtol", 1e-6)), atol=float(s.get("atol", 1e-6)),
                              chunk=int(s.get("chunk", 100)),
                              max_step=to_si(s["max_step"], "s") if "max_step" in s else 0.0,
-                             algebraic_error_test=bool(s.get("algebraic_error_test", True)))
-        for k, v in kw.items():
+                             algebraic_error_test=per_variant(s.get("algebraic_error_test", True), self.variant))
+        for k, v in {**command_line_tolerances(), **kw}.items():
             if v is not None:
                 setattr(opts, k, v)
         return opts
@@ -158,17 +215,31 @@ class Model:
         (the equilibrium of a neighbouring design is a better start than the start values)."""
         cycle = self.resolve_cycle(cycle)
         dae = self.dae
+        from_file = cycle is not None and cycle.from_file
         if cycle is not None and self.machine is not None:
             cycle = self.machine.cycle_for(cycle, self.variant, dict(zip(dae.u_names, (d.unit for d in dae.u))))
+        if from_file:  # a cycle file leaves no input at 0 unless the model says so (run.default_inputs)
+            check_coverage(cycle, dae.u_names, self.default_inputs(), self.source)
         inputs = cycle.bind(dict(zip(dae.u_names, (d.unit for d in dae.u)))) if cycle else None
         t_end = t_end if t_end is not None else (cycle.duration if cycle else 1.0)
         dt = dt if dt is not None else (cycle.dt if cycle else 0.01)
         steady = self.run_settings.get("steady_start", True) if steady_start is None else steady_start
         params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
-        sol = self.simulator.run(t_end, dt, inputs, params, bool(steady), self.solver_options(**solver_kw),
-                                 x0=x0, progress=progress)
+        opts = self.solver_options(**solver_kw)
+        try:
+            sol = self.simulator.run(t_end, dt, inputs, params, bool(steady), opts, x0=x0, progress=progress)
+        except SteadyStartError as exc:
+            if steady_start:  # asked for explicitly: the caller decides
+                raise
+            # an ordinary change (a heavier payload, another pump) may move the equilibrium out of the search's
+            # reach: start from the start values, as --no-steady would, and say so
+            print(f"note: {str(exc).split('. ')[0]}; started from the start values instead (as --no-steady)",
+                  file=sys.stderr)
+            sol = self.simulator.run(t_end, dt, inputs, params, False, opts, x0=x0, progress=progress)
+            sol.solver["steady_start"] = f"fell back to the start values: {exc}"
         sol.cycle = cycle
         sol.model = self
+        check_travel(self.system, sol)  # a rod past its stroke with no end stop: a solver failure, partial kept
         return sol
 
     def resolve_cycle(self, cycle):
@@ -176,7 +247,7 @@ class Model:
             cycle = self.run_settings["cycle"]
         if cycle is None or isinstance(cycle, Cycle):
             return cycle
-        return Cycle.from_yaml(cycle)
+        return Cycle.from_yaml(find_input(cycle, "cycles"))  # a user's file, else the shipped one
 
     def _repr_html_(self):
         rows = "".join(
@@ -184,6 +255,50 @@ class Model:
             + ", ".join(f"{k}={v:.4g}" for k, v in c.values.items()) + "</td></tr>"
             for c in self.system.children.values())
         return f"<b>{html.escape(self.name)}</b> ({html.escape(self.source)})<table>{rows}</table>"
+
+
+def refuse_open_ports(report: dict, data: dict, source: str):
+    """A model file names every node: a hydraulic, mechanical or shaft port it leaves open would be silently
+    plugged (flow, force or torque 0), so it is refused by name (models built in Python may leave ends free)."""
+    loose = {n: d for n, d in report.get("unconnected_ports", {}).items() if d != "signal"}
+    if loose and "components" in data and "builder" not in data:
+        raise ModelError(f"{source}: unconnected port{'s' if len(loose) > 1 else ''} "
+                         f"{', '.join(f'{n} ({d})' for n, d in sorted(loose.items()))}: add each to its node in "
+                         f"connections: (a hydraulic port closed on purpose goes to a Volume)")
+
+
+def nearest_name(key: str, names) -> str:
+    """' (did you mean 'X'?)' for the settable name closest to `key`, ignoring case; when no whole name is near,
+    the parameter part alone decides ('payload.mass' or 'mass' -> 'arm.payload_mass')."""
+    names = list(names)
+    hint = nearest(key, names)
+    if hint:
+        return hint
+    by_param = {}
+    for name in names:
+        by_param.setdefault(name.rsplit(".", 1)[-1].lower(), name)
+    word = key.rsplit(".", 1)[-1].lower()
+    match = difflib.get_close_matches(word, list(by_param), n=1, cutoff=0.6)
+    return f" (did you mean '{by_param[match[0]]}'?)" if match else ""
+
+
+def check_overrides(data: dict, path, overrides: dict | None):
+    """--set names and values of a component model, checked before it is built: an error names --set, not the
+    file, with the nearest of all its parameter names."""
+    names, units = [f"fluid.{k}" for k in FLUID_KEYS], dict.fromkeys((f"fluid.{k}" for k in FLUID_KEYS))
+    for comp, entry in (data.get("components") or {}).items():
+        cls = COMPONENT_TYPES.get(entry.get("type")) if isinstance(entry, dict) else None
+        for name, decl in (getattr(cls, "params", {}) | getattr(cls, "options", {})).items():
+            names.append(f"{comp}.{name}")
+            units[f"{comp}.{name}"] = getattr(decl, "unit", None)
+    for key, value in (overrides or {}).items():
+        if key not in units:
+            raise YamlError(f"--set {key}: no parameter '{key}' in {path}{nearest_name(key, names)}")
+        if units[key] is not None and not isinstance(value, bool):
+            try:
+                to_si(value, units[key])
+            except (UnitError, ValueError, TypeError) as exc:
+                raise YamlError(f"--set {key}={value}: expected a value in {units[key]} ({exc})") from None
 
 
 def load_model(path, overrides: dict | None = None, system: str | None = None,

@@ -6,53 +6,139 @@ name: excavator
 description: 160 kW demolition excavator, seven drives, DC (Fig. 1 per drive) and LS twin
 builder: excavator
 mechanics: excavator_mechanics.yaml
-fluid: {beta: 1.2e9 Pa, rho: 860 kg/m3, T: 50 degC}   # effective bulk modulus with hoses (1.0-1.4e9 Pa), VG46 at 50 degC
-engine: {n: 1800 rpm}          # rated speed of a 160 kW diesel of this class (assumption); all pumps on its gearbox
+fluid:
+  beta: {value: 1.2e9 Pa, range: [1.0e9 Pa, 1.4e9 Pa], source: "assumption: effective bulk modulus of mineral oil with hoses and a little entrained air, 1.0-1.4e9 Pa (REFERENCE)"}
+  rho: {value: 860 kg/m3, source: "datasheet: ISO VG46 mineral hydraulic oil, 860-870 kg/m3 at 15 degC"}
+  T: {value: 50 degC, source: "assumption: usual operating oil temperature of a mobile machine's circuit, VG46 (ISO 3448) at 50 degC"}
+engine: {n: {value: 1800 rpm, source: "assumption: rated speed of a 160 kW diesel of a 30-35 t excavator (1700-2000 rpm); all pumps on its gearbox"}}
 cylinder:                      # defaults for every cylinder; bore, rod and stroke come from the mechanics file
-  V_A0: 2 L                    # dead volume incl. the hose to the pump unit: ~4 m of 25 mm hose = 2 L
-  V_B0: 2 L
-  friction_from: ../data/friction_cylinder_100kN.yaml   # Eq. 4/5 fitted to the (synthetic) Fig. 4 measurement
+  V_A0: {value: 2 L, range: [1.5 L, 2.5 L], source: "assumption: dead volume incl. the hose to the pump unit: ~4 m of 25 mm hose = 2 L"}
+  V_B0: {value: 2 L, range: [1.5 L, 2.5 L], source: "assumption: as V_A0"}
+  friction_from: {value: ../data/friction_cylinder_100kN.yaml, source: "Eq. 4/5 fitted to a synthetic stand-in for the paper's Fig. 4 measurement (data file says how it was made), scaled with the seal circumference (assumption: same seal type)"}
   friction_ref_bore: 80 mm     # bore of that cylinder; friction scaled with the seal circumference
 lines:                         # Eq. 9-10 for every hose between pump unit / valve block and a chamber (both systems)
-  d: 25 mm                     # REFERENCE: 3-8 m hoses of 20-32 mm bore on a boom
-  l: 5 m
-  zeta: 4                      # fittings, bends and the swivel joints of one hose run (assumption)
+  d: {value: 25 mm, source: "assumption: REFERENCE, 3-8 m hoses of 20-32 mm bore on a boom"}
+  l: {value: 5 m, range: [3 m, 8 m], source: "assumption: REFERENCE, 3-8 m hoses on a boom"}
+  zeta: {value: 4, range: [2, 6], source: "assumption: fittings, bends and the swivel joints of one hose run, 0.3-1 each over 4-8 elements"}
 drives:                        # per drive: servo pump size (DC); standard closed-circuit sizes (REFERENCE: 28-125 cm3/rev)
   # v_design: the drive's top speed (sizes the LS section); ls_section: meter-out edges sized for the overrunning
   # load the drive meets, ratio <= (A_A / A_B) sqrt(dp_comp / p_load) on the side the load pressurises
   boom_left:                              # peak 107 L/min on the piston side at 0.116 m/s: 71 cc at 1800 rpm = 128 L/min
-    {V_max: 71 cm3/rev, v_design: 0.15 m/s, ls_section: {ratio_AT: 0.7, ratio_BT: 1.0}}   # lowering holds ~100 bar in A
-  boom_right: {V_max: 71 cm3/rev, v_design: 0.15 m/s, ls_section: {ratio_AT: 0.7, ratio_BT: 1.0}}
-  intermediate_left: {V_max: 28 cm3/rev, v_design: 0.15 m/s}   # held in the lift: the smallest size that holds it
-  intermediate_right: {V_max: 28 cm3/rev, v_design: 0.15 m/s}
+    {V_max: {value: 71 cm3/rev, source: "datasheet: Rexroth A4VG size 71 (RA 92003, sizes 28-250), the smallest series size above the lift's 107 L/min peak at 1800 rpm"},
+     v_design: {value: 0.15 m/s, source: "assumption: top boom cylinder speed of a 30-35 t excavator (0.1-0.2 m/s)"},
+     ls_section: {ratio_AT: {value: 0.7, source: "rule: meter-out edge for the overrunning load, ratio <= (A_A/A_B) sqrt(dp_comp/p_load); lowering holds ~100 bar in A"},
+                  ratio_BT: {value: 1.0, source: "rule: no overrunning load on B (class default)"}}}
+  boom_right:
+    {V_max: {value: 71 cm3/rev, source: "as boom_left (the pair shares the load)"}, v_design: {value: 0.15 m/s, source: "as boom_left"},
+     ls_section: {ratio_AT: {value: 0.7, source: "as boom_left"}, ratio_BT: {value: 1.0, source: "as boom_left"}}}
+  intermediate_left:                      # held in the lift: holding needs only the make-up of the unit's leakage
+    {V_max: {value: 18 cm3/rev, source: "datasheet: Rexroth A10VG size 18 (RA 92750, sizes 18-63, 300 bar nominal), the smallest series closed-circuit pump; holding the ~110 bar load needs only its leakage make-up"},
+     v_design: {value: 0.15 m/s, source: "assumption: as the boom (sizes the LS section only)"}}
+  intermediate_right:
+    {V_max: {value: 18 cm3/rev, source: "as intermediate_left"}, v_design: {value: 0.15 m/s, source: "as intermediate_left"}}
   stick:                                  # retracts under a pulling load: pump feeds B, 129 L/min at 0.24 m/s
-    {V_max: 90 cm3/rev, v_design: 0.3 m/s, ls_section: {ratio_AT: 1.5, ratio_BT: 0.45},   # A returns twice B's flow;
-     hose: {d: 32 mm, l: 7 m}}           # the largest flows (253 L/min from A) run in the widest hose, along the boom
-                                          # B holds the pulling load (~16 bar) when the stick first extends
+    {V_max: {value: 90 cm3/rev, source: "datasheet: Rexroth A4VG size 90, the smallest series size above the lift's 129 L/min on B at 1800 rpm"},
+     v_design: {value: 0.3 m/s, source: "assumption: top stick cylinder speed of the class (0.2-0.35 m/s)"},
+     ls_section: {ratio_AT: {value: 1.5, source: "rule: A returns twice B's flow (area ratio)"},
+                  ratio_BT: {value: 0.45, source: "rule: (A_A/A_B) sqrt(dp_comp/p_load); B holds the pulling load (~16 bar) when the stick first extends"}},
+     hose: {d: {value: 32 mm, source: "assumption: the largest flows (253 L/min from A) run in the widest hose of REFERENCE's 20-32 mm"},
+            l: {value: 7 m, source: "assumption: along the boom to the stick cylinder"}}}
   tool:                                   # extends under a pulling load (motoring): 48 L/min through the pump
-    {V_max: 40 cm3/rev, v_design: 0.2 m/s, ls_section: {ratio_AT: 1.0, ratio_BT: 0.45},   # the load pressurises B (~20 bar)
-     hose: {d: 20 mm, l: 9 m}}           # along boom, intermediate boom and stick to the tool cylinder
-  clam: {V_max: 28 cm3/rev, v_design: 0.1 m/s}                  # held closed
+    {V_max: {value: 40 cm3/rev, source: "datasheet: Rexroth A4VG size 40, the smallest series size above the tool's 48 L/min at 1800 rpm (A10VG 28 gives 50 L/min with no margin)"},
+     v_design: {value: 0.2 m/s, source: "assumption: top tool cylinder speed of the class"},
+     ls_section: {ratio_AT: {value: 1.0, source: "rule: no overrunning load on A"},
+                  ratio_BT: {value: 0.45, source: "rule: (A_A/A_B) sqrt(dp_comp/p_load); the load pressurises B (~20 bar)"}},
+     hose: {d: {value: 20 mm, source: "assumption: the smallest bore of REFERENCE's 20-32 mm, for 48 L/min"},
+            l: {value: 9 m, source: "assumption: along boom, intermediate boom and stick to the tool cylinder"}}}
+  clam:                                   # held closed
+    {V_max: {value: 18 cm3/rev, source: "datasheet: Rexroth A10VG size 18, as the intermediate boom: holding needs only the leakage make-up"},
+     v_design: {value: 0.1 m/s, source: "assumption: clam cylinder speed (sizes the LS section only)"}}
 dc:
   pump:                                              # Eq. 1-2: the measured 10.5 cm3/rev map, scaled to each size
-    {displacement: first_order, f_bw: 80 Hz, losses: map, loss_map: ../data/pump_map_10cc.yaml}  # paper: ~80 Hz
-  check_valve: {characteristic: fitted, data: ../data/check_valve_NG10.yaml}    # Fig. 6, NG10, 1.5 bar
-  relief: {p_set: 350 bar}
-  unit: {port_volume: 0.2 L}                         # oil in the servo pump housing's A and B passages
+    {displacement: first_order, f_bw: {value: 80 Hz, source: "paper: about 80 Hz bandwidth with a direct-drive valve"}, losses: map,
+     loss_map: {value: ../data/pump_map_10cc.yaml, source: "Eq. 1: a synthetic stand-in for a 10.5 cm3/rev ISO 4409 map (data file says how it was made), scaled by geometric similarity (Ivantysyn & Ivantysynova), losses/pump_map.py"}}
+  check_valve: {characteristic: fitted, data: {value: ../data/check_valve_NG10.yaml, source: "paper Fig. 6: NG10 check valve, 1.5 bar cracking (synthetic stand-in fitted to the figure)"}}
+  relief: {p_set: {value: 350 bar, source: "datasheet: A4VG peak pressure (400 bar nominal, relief set below the cylinders' 350 bar rating)"}}
+  unit: {port_volume: {value: 0.2 L, range: [0.1 L, 0.4 L], source: "assumption: oil in the servo pump housing's A and B passages and the valve block"}}
   low_pressure:                                      # one line for all drives (REFERENCE: 20-25 bar, precharge 10-15 bar)
     charge_pump:                                     # pressure compensated, as the paper recommends with an accumulator
-      {type: ChargePump, V: 16 cm3/rev, V_ref: 16 cm3/rev, losses: pressure_compensated, p_comp: 24 bar, dp_band: 2 bar,
-       Q_S: 1 L/min, M_S: 2 N*m}                     # 16 cc at 1800 rpm = 29 L/min: mean differential flow + leakage
-    relief: {type: ReliefValve, p_set: 30 bar}       # low-pressure relief valve, to tank
+      {type: ChargePump, V: {value: 16 cm3/rev, source: "assumption: initial design of dcsim size (the line's periodicity fixes it)"},
+       V_ref: {value: 16 cm3/rev, source: "the size Q_S and M_S belong to"}, losses: pressure_compensated,
+       p_comp: {value: 24 bar, source: "REFERENCE: low-pressure line 20-25 bar"}, dp_band: {value: 2 bar, source: "assumption: compensator proportional band of a small gear/vane unit"},
+       Q_S: {value: 1 L/min, source: "assumption: 6 % volumetric loss of a 16 cm3/rev gerotor at 25 bar (trade data 90-95 %)"},
+       M_S: {value: 2 N*m, source: "assumption: 0.8 of the ideal torque 16 cc x 25 bar = 6.4 N*m lost at 70 % hydromechanical efficiency, rounded"}}                     # 16 cc at 1800 rpm = 29 L/min: mean differential flow + leakage
+    relief: {type: ReliefValve, p_set: {value: 30 bar, source: "REFERENCE: charge relief 20-30 bar"}}       # low-pressure relief valve, to tank
     acc:                                             # buffers the differential flows of the lift (about 7 L net)
-      {type: Accumulator, V0: 20 L, p0: 13 bar, kappa: 1.4, p_init: 23 bar}   # adiabatic for a 10 s cycle
-  control: {K_v: 5 1/s, zeta: 0.3}                   # position loop gain; damping ratio of the force feedback
+      {type: Accumulator, V0: {value: 20 L, source: "assumption: initial design of dcsim size"}, p0: {value: 13 bar, source: "REFERENCE: precharge 10-15 bar"},
+       kappa: {value: 1.4, source: "adiabatic nitrogen (a 10 s cycle is faster than the gas's heat exchange)"}, p_init: {value: 23 bar, source: "assumption: start of the line (the periodic start replaces it)"}, state: pressure}   # adiabatic for a 10 s cycle; sizing needs acc.p as a state
+  control: {K_v: {value: 5 1/s, source: "assumption: position loop gain well below the drives' hydraulic resonance (1-2 Hz arm modes)"}, zeta: 0.3}                   # position loop gain; damping ratio of the force feedback
 ls:
   pump:                        # one LS variable pump for all drives (a 33 t machine carries 2 x 140-180 cc; one pump here)
-    {V_max: 260 cm3/rev, dp_margin: 20 bar, p_cut: 350 bar, losses: map, loss_map: ../data/pump_map_10cc.yaml,
-     f_c: 8 Hz}                 # margin loop: LS pumps of this size answer a flow step in about 60-100 ms
-  section: {dp_comp: 15 bar, u_design: 0.8, a_leak: 1e-5}   # compensator setting below the 20 bar margin
-  relief: {p_set: 350 bar}
+    {V_max: {value: 260 cm3/rev, source: "REFERENCE: a 33 t machine carries 2 x 140-180 cm3/rev; one pump of the summed peak flow, 260 cm3/rev (A4VG/A11VO top size class)"},
+     dp_margin: {value: 20 bar, source: "paper: LS pressure difference 20 bar"},
+     p_cut: {value: 350 bar, source: "datasheet: A11VO pressure cut-off, 350 bar nominal"}, losses: map,
+     loss_map: {value: ../data/pump_map_10cc.yaml, source: "the servo pumps' map (Eq. 1), scaled by geometric similarity: no LS pump map is public"},
+     f_c: {value: 8 Hz, source: "assumption: LS pumps of this size answer a flow step in about 60-100 ms"}}
+  section: {dp_comp: {value: 15 bar, source: "assumption: compensator setting 5 bar below the 20 bar margin (margin covers lines and the LS shuttles)"},
+            u_design: {value: 0.8, source: "rule: a section reaches its drive's design speed at 80 % opening (a reserve for the operator)"},
+            a_leak: {value: 1e-5, range: [1e-6, 1e-4], source: "assumption: spool clearance leakage as a fraction of the full area (5-15 um radial clearance)"}}
+  relief: {p_set: {value: 350 bar, source: "datasheet: main relief at the cylinders' 350 bar rating"}}
+sources:                       # parameters no value above sets: class defaults and values the builder derives
+  "*_cyl.d_K": "mechanics: the cylinder's bore (excavator_mechanics.yaml)"
+  "*_cyl.d_R": "mechanics: the cylinder's rod (excavator_mechanics.yaml)"
+  "*_cyl.stroke": "mechanics: the cylinder's stroke (excavator_mechanics.yaml)"
+  "*_spool.d_[KR]": "mechanics: the cylinder's bore and rod (excavator_mechanics.yaml)"
+  "*_ctrl.A_[AB]": "derived: the cylinder's areas from bore and rod"
+  "*_cyl.p[AB]0": "derived: the static pressures that hold the start pose (a start guess; the steady start solves for them)"
+  "*.vol_*.p0": "derived: the static pressures that hold the start pose (a start guess)"
+  "ls_pump.p0": "derived: the highest held load plus the margin (a start guess)"
+  "*_ctrl.F0": "derived: the static cylinder force of the start pose (a quiet filter start)"
+  "*_ctrl.K_pf": "derived: 2 zeta / sqrt(K_h m_eff), zeta 0.3 (assumption: damping of the drive's oil spring), machines/excavator.py"
+  "*_ctrl.tau_pf": "derived: 16 / w_h, below the arm's coupled modes (eigenvalues of the linearised machine), machines/excavator.py"
+  "*_ctrl.K_share": "derived: equalises a pair's forces within 0.2 s (assumption), machines/excavator.py"
+  "*_ctrl.F_width": "numerical: switching width of the feedforward area (components/control/position.py)"
+  "*_valve.A_max": "derived: meter-in area for the drive's v_design at u_design opening and dp_comp (machines/ls_builder.py)"
+  "*_spool.A_max": "derived: as the valve section's A_max"
+  "*.mu": "derived: the fluid's viscosity at fluid.T (VG46, ISO 3448, components/fluid.py)"
+  "*.T": "fluid.T (the one fluid state)"
+  "*.rho": "fluid.rho"
+  "*_unit.cv_*.*": "paper Fig. 6 / class default of the pilot operated check valve (components/hydraulic/valves.py)"
+  "*_ac_*.p_open": "assumption: make-up check valve of a mobile valve block, 0.3 bar cracking"
+  "*_ac_*.*": "class default of the pilot operated check valve (components/hydraulic/valves.py)"
+  "*.G": "class default: conductance of the open valve (components/hydraulic/valves.py)"
+  "*width": "numerical: smoothing width of a switch (core/smooth.py), small against the physics it rounds"
+  "*.pilot_width": "numerical: smoothing width of the pilot opening (core/smooth.py)"
+  "*.dp_knee": "numerical: smoothing width at precharge (core/smooth.py)"
+  "*.dp_lin": "numerical: laminar core of the orifice law (regularisation)"
+  "*.dp_check": "numerical: smoothing width of the load-holding check"
+  "*.gamma_rot": "numerical: sign smoothing of the torque loss at standstill"
+  "acc.V_dead": "assumption: oil in the accumulator's port and fitting (class default)"
+  "*.p_atm": "standard atmosphere, 1.01325 bar (ISO 2533)"
+  "*.p_vap": "assumption: vapour pressure of mineral oil, about 1 kPa absolute (class default, components/fluid.py)"
+  "*.x_nuclei": "assumption: free gas of the cavitation nuclei at atmospheric pressure, 1e-7 (class default, components/fluid.py): sets only how the bulk modulus falls near vapour pressure"
+  "*.n_air": "assumption: isothermal bubbles, n = 1 (class default, components/fluid.py)"
+  "tank.p": "definition: gauge pressures, the tank at 0 bar"
+  "arm.payload_mass": "definition: extra payload on top of the mechanics file (none in the paper's lift)"
+  "arm.d_joint": "assumption: joint bearing friction neglected (the cylinders' seal friction, Eq. 4, dominates)"
+  "*_unit.pump.eps_max": "definition: full displacement at eps = 1"
+  "boom_left_unit.charge_pump.m_*": "assumption: torque loss polynomial of a small gear/vane charge pump (class default, components/hydraulic/charge_pump.py)"
+  "boom_left_unit.charge_pump.p_ref": "definition: the pressure the charge pump's losses belong to (class default)"
+  "boom_left_unit.charge_pump.eps_min": "definition: the compensator may destroke fully"
+  "boom_left_unit.charge_pump.omega_run": "numerical: speed below which the charge pump's losses fade out (class default)"
+  "ls_pump.eps_m*": "definition: displacement limits 0 .. V_max"
+  "ls_pump.f_bw": "assumption: swash-plate actuator of a large open-circuit LS pump, 15 Hz (class default)"
+  "ls_pump.zeta": "assumption: damping ratio of the margin loop, 0.7 (class default)"
+  "ls_pump.n_d": "numerical: derivative gain of the margin loop as a virtual capacitance (class default)"
+  "ls_pump.V_P": "assumption: 1 L of oil in the pump outlet and the P line to the valve block"
+  "ls_pump.G_bleed": "assumption: LS valve pilot flow and LS bleed, 0.12 L/min at 20 bar (class default)"
+  "ls_pump.omega_floor": "numerical: shaft speed floor of the controller's flow gain (class default)"
+  "*_valve.Cd": "textbook: discharge coefficient 0.6-0.7 of a sharp-edged spool orifice (Merritt)"
+  "*_spool.Cd": "as the valve section's Cd"
+  "*_valve.comp_ratio": "assumption: the compensator opens 4x the meter-in area (never the restriction)"
+  "*_valve.dp_band": "assumption: compensator proportional band 1 bar (class default)"
+  "*_valve.u_ls": "assumption: spool overlap before the LS port switches (class default)"
+  "*_valve.ratio_[AB]T": "rule: no overrunning load on a held drive, class default 1"
+  "*_spool.u_max": "definition: full opening"
 design:                        # dcsim size: the DC machine's low-pressure source (bounds for the optimisation)
   acc.V0: [5 L, 60 L]
   acc.p0: [5 bar, 20 bar]
@@ -67,5 +153,11 @@ sizing:
   p_max: 29 bar                # below the 30 bar low-pressure relief
   weights: [0, 20, 50, 200]    # J per litre of accumulator volume: the Pareto front
   mesh_dt: 100 ms              # five recording steps: the mesh check reports what this resolves
-fuel: {eta_diesel: 0.40, eta_mech: 0.98, H: 42.5 MJ/kg, rho: 835 kg/m3}   # paper, Eq. 15
-run: {cycle: ../cycles/lift_7m.yaml, rtol: 1e-5, atol: 1e-6}
+fuel:                          # Eq. 15
+  eta_diesel: {value: 0.40, source: "paper: maximum diesel engine efficiency about 40 %"}
+  eta_mech: {value: 0.98, source: "paper: gearbox and mechanical devices about 98 %"}
+  H: {value: 42.5 MJ/kg, source: "paper: calorific value of diesel"}
+  rho: {value: 835 kg/m3, source: "paper: density of diesel (EN 590: 820-845 kg/m3)"}
+# algebraic_error_test (issue 14, measured on lift_7m against rtol 1e-8 with the test on): DC off: 559 instead of
+# 1943 IDAS steps. LS keeps it on (off, IDAS fails its Newton iteration at the valve switches).
+run: {cycle: ../cycles/lift_7m.yaml, rtol: 1e-5, atol: 1e-6, algebraic_error_test: {dc: false, ls: true}}

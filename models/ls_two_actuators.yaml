@@ -2,7 +2,7 @@
 # loads. One LS pump (margin 20 bar) feeds two proportional valve sections with upstream pressure compensators;
 # the LS network passes the higher load pressure to the pump. Operated open loop: each spool opening comes from
 # the desired velocity (VelocityToSpool). Ideal, lossless pump and cylinders, so that every loss in the ledger is
-# throttling ('valves', plus 'relief' if the main relief opens).
+# throttling ('valves', plus 'relief' if the main relief opens, 'check_valves' when a make-up valve feeds a chamber).
 # Sizes are assumptions of a small test rig, not from the paper: two 63/36 mm x 800 mm cylinders lifting 3000 kg
 # (about 95 bar) and 800 kg (about 25 bar) vertically; a 45 cm3/rev pump at 1800 rpm (81 L/min).
 # Lowering: the heavy section's A->T meter-out edge is half the meter-in area (ratio_AT 0.5), so the heavy load
@@ -28,14 +28,20 @@ components:
   cyl_l: {type: DifferentialCylinder, d_K: 63 mm, d_R: 36 mm, stroke: 800 mm, V_A0: 0.3 L, V_B0: 0.3 L,
           pA0: 26 bar, pB0: 2 bar}   # near the holding pressure: a guess for the steady start
   load_l: {type: Mass, m: 800 kg, x0: 50 mm}
+  # make-up (anti-cavitation) check valves from tank into every chamber, as in every mobile valve block (the
+  # excavator's LS builder has them too): a sinking load must not pull a chamber below tank pressure
+  ac_hA: {type: PilotCheckValve, p_open: 0.3 bar}
+  ac_hB: {type: PilotCheckValve, p_open: 0.3 bar}
+  ac_lA: {type: PilotCheckValve, p_open: 0.3 bar}
+  ac_lB: {type: PilotCheckValve, p_open: 0.3 bar}
 connections:
   - [shaft.flange, pump.shaft]
   - [pump.P, relief.A, sec_h.P, sec_l.P]
-  - [tank.A, pump.S, relief.B, sec_h.T, sec_l.T]
-  - [sec_h.A, cyl_h.A]
-  - [sec_h.B, cyl_h.B]
-  - [sec_l.A, cyl_l.A]
-  - [sec_l.B, cyl_l.B]
+  - [tank.A, pump.S, relief.B, sec_h.T, sec_l.T, ac_hA.A, ac_hA.X, ac_hB.A, ac_hB.X, ac_lA.A, ac_lA.X, ac_lB.A, ac_lB.X]
+  - [sec_h.A, cyl_h.A, ac_hA.B]
+  - [sec_h.B, cyl_h.B, ac_hB.B]
+  - [sec_l.A, cyl_l.A, ac_lA.B]
+  - [sec_l.B, cyl_l.B, ac_lB.B]
   - [cyl_h.rod, load_h.flange]
   - [cyl_l.rod, load_l.flange]
   - [ff_h.u, sec_h.u]
@@ -43,4 +49,5 @@ connections:
   - [sec_h.LS, lsn.in1]
   - [sec_l.LS, lsn.in2]
   - [lsn.out, pump.LS]
-run: {cycle: ../cycles/ls_two_lift.yaml, rtol: 1e-6, atol: 1e-6}
+# default_inputs: the two masses are the whole loads; external forces a cycle may leave out are held at 0
+run: {cycle: ../cycles/ls_two_lift.yaml, rtol: 1e-6, atol: 1e-6, default_inputs: [load_h.F_ext, load_l.F_ext]}

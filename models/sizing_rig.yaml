@@ -17,7 +17,7 @@ components:
   rv_b: {type: ReliefValve, p_set: 350 bar}
   cp: {type: ChargePump, V: 4 cm3/rev, V_ref: 4 cm3/rev, losses: constant, Q_S: 0.3 L/min, M_S: 0.8 N*m}   # 6 L/min at 1500 rpm; losses of this size
   rv_lp: {type: ReliefValve, p_set: 25 bar, G: 10 L/min/bar, width: 0.3 bar}
-  acc: {type: Accumulator, V0: 2 L, p0: 12 bar, kappa: 1.4, p_init: 22 bar}
+  acc: {type: Accumulator, V0: 2 L, p0: 12 bar, kappa: 1.4, p_init: 22 bar, state: pressure}   # sizing needs acc.p as a state
   load: {type: Mass, m: 1000 kg, x0: 150 mm}
   sensor: {type: PositionSensor}
   ctrl: {type: PositionController, K_v: 10 1/s, K_pf: 3e-6 m/(s*N), A_A: 50.27 cm2, V_max: 28 cm3/rev, n: 1500 rpm}
@@ -43,4 +43,5 @@ sizing:
   p_max: 24.5 bar
   weights: [0, 100, 1000]
   mesh_dt: 50 ms
-run: {cycle: ../cycles/test_rig_sine.yaml, rtol: 1e-6, atol: 1e-6}
+# default_inputs: the vertical mass is the whole load; the external force a cycle may leave out is held at 0
+run: {cycle: ../cycles/test_rig_sine.yaml, rtol: 1e-6, atol: 1e-6, default_inputs: [load.F_ext]}

@@ -23,7 +23,7 @@ components:
   cyl: {type: DifferentialCylinder, d_K: 80 mm, d_R: 56 mm, stroke: 500 mm, V_A0: 0.3 L, V_B0: 0.3 L, pA0: 90 bar, pB0: 25 bar,
         friction: stribeck, f_v: 2023 N*s/m, F_C: 496 N, F_H: 706 N, c_H: 39.3 s/m, gamma: 1000 s/m,
         leakage: gap, l_G: 20 mm,
-        end_stops: smooth, k_stop: 1e9 N/m, d_stop: 1e6 N*s/m, w_stop: 0.1 mm}
+        end_stops: smooth, stop_damping: coefficient, k_stop: 1e9 N/m, d_stop: 1e6 N*s/m, w_stop: 0.1 mm}
   # pump block -> cylinder: hose 16 mm x 2 m, zeta = 2 bends (0.3 each) + 2 fittings (0.5 each); own oil volume
   line_a: {type: Line, d: 16 mm, l: 2 m, zeta: 1.6, volume: lumped, p0: 90 bar}
   line_b: {type: Line, d: 16 mm, l: 2 m, zeta: 1.6, volume: lumped, p0: 25 bar}
@@ -36,7 +36,7 @@ components:
   tank: {type: Tank}
   cp: {type: ChargePump, V: 4 cm3/rev, V_ref: 4 cm3/rev, losses: constant, Q_S: 0.3 L/min, M_S: 0.8 N*m}
   rv_lp: {type: ReliefValve, p_set: 25 bar, G: 10 L/min/bar, width: 0.3 bar}   # 6 L/min: 0.6 bar override
-  acc: {type: Accumulator, V0: 2 L, p0: 12 bar, kappa: 1.4, p_init: 25.5 bar}
+  acc: {type: Accumulator, V0: 2 L, p0: 12 bar, kappa: 1.4, p_init: 25.5 bar, state: pressure}  # sizing needs acc.p as a state
   load: {type: Mass, m: 1000 kg, x0: 100 mm}
   sensor: {type: PositionSensor}
   # K_pf = 2 zeta / sqrt(K_h m), K_h ~ beta A_A^2 / V_A ~ 3e7 N/m (the low side sits on the accumulator), zeta ~ 0.3;

@@ -29,4 +29,5 @@ connections:
   - [sensor.x, ctrl.x]
   - [cyl.F, ctrl.F]
   - [ctrl.eps_cmd, pump.eps_cmd]
-run: {cycle: ../cycles/test_rig_sine.yaml, rtol: 1e-6, atol: 1e-6}
+# default_inputs: the vertical mass is the whole load; the external force a cycle may leave out is held at 0
+run: {cycle: ../cycles/test_rig_sine.yaml, rtol: 1e-6, atol: 1e-6, default_inputs: [load.F_ext]}

@@ -3,6 +3,16 @@
     python scripts/diagnosis_study.py                      # the full study (hours on a laptop core)
     python scripts/diagnosis_study.py --reduced            # one noise level, 1 seed per case, 10 clean seeds
     python scripts/diagnosis_study.py --effects swash_lag,pump_leakage --magnitudes 0.5,1 --jobs 2
+    python scripts/make_study_records.py --out results/study_records    # an independent case set (issue 15)
+    python scripts/diagnosis_study.py --records results/study_records   # right / false claims / parameter errors
+
+--records DIR: the records of DIR (CSV + sidecar) with their truth in DIR/truth/*.truth.yaml (written by
+scripts/make_study_records.py: its own equations of the rig, effects in other functional forms, nuisances, noise up
+to 5 x, effects outside the library, two effects, negative controls). A record is `right` when the verdict names
+exactly the expected effect(s) (a form-mismatch grade counts) or, where no effect is expected, claims none
+(none, ambiguous or a nominal change); a `false claim` is any named effect that is not the expected one; the rest
+are misses. The parameter error is the main parameter's fitted value against the truth's (in the library's
+terms; a secant value where the form differs).
 
 Full study: every effect of the library at three magnitudes (0.5, 1, 2 x its typical size) and three sensor noise
 levels (1, 3, 10 x the rig's sensor noise), `--seeds` records each, plus `--clean-seeds` (>= 20) records without a
@@ -55,6 +65,80 @@ def one_case(case: dict) -> dict:
     return out
 
 
+def one_record(case: dict) -> dict:
+    """Diagnose one record of an independent set against its truth (run in a worker process)."""
+    import yaml
+
+    warnings.simplefilter("ignore")
+    t0 = time.perf_counter()
+    truth = yaml.safe_load(Path(case["truth"]).read_text())
+    expect = set(truth["expect"].split("+")) - {"none"}
+    try:
+        r = diagnose(case["model"], case["csv"], log=None, plots=False, workers=1,
+                     max_effects=truth.get("max_effects", 1))
+    except Exception as exc:  # a failed diagnosis is a result of the study too
+        return {"case": truth["case"], "expect": truth["expect"], "found": "error", "outcome": "miss",
+                "error": str(exc)[:300], "wall_s": time.perf_counter() - t0}
+    named = set(r["effects"]) if r["verdict"] == "effect" else set()
+    outcome = ("right" if named == expect else "false claim" if named - expect else "miss")
+    out = {"case": truth["case"], "expect": truth["expect"], "found": r["effect"], "verdict": r["verdict"],
+           "confidence": r.get("confidence"), "form_mismatch": r.get("form_mismatch"), "outcome": outcome,
+           "rms_before": round(r["rms_before"]["overall"], 3), "rms_after": round(r["rms_after"]["overall"], 3),
+           "reason": r.get("reason", ""), "wall_s": round(time.perf_counter() - t0, 1),
+           "between": [" + ".join(a["effects"]) for a in r.get("ambiguous", [])]}
+    main = truth.get("main")
+    if main and main[1] and outcome == "right":
+        keys = [k for k in r["params"] if k.endswith("." + main[0])]
+        if keys:
+            out["main"] = main[0]
+            out["main_rel_error"] = r["params"][keys[0]]["value"] / main[1] - 1.0
+    return out
+
+
+def study_records(args) -> int:
+    """The independent case set of --records: right / false claims / misses, parameter errors."""
+    rec = Path(args.records)
+    cases = [{"csv": str(c), "truth": str(rec / "truth" / f"{c.stem}.truth.yaml"), "model": args.model}
+             for c in sorted(rec.glob("*.csv")) if (rec / "truth" / f"{c.stem}.truth.yaml").exists()]
+    if not cases:
+        print(f"--records {rec}: no CSV with a truth file in {rec / 'truth'}")
+        return 2
+    print(f"{len(cases)} records of {rec}, {args.jobs} in parallel", flush=True)
+    t0 = time.perf_counter()
+
+    def progress(_i, res):
+        if isinstance(res, BaseException):
+            raise res
+        print(f"  {res['case']:24s} expect {res['expect']:34s} -> {res['found']:30s} {res['outcome']:11s} "
+              f"({res.get('confidence') or '-'}, RMS {res.get('rms_before', 0):.2f} -> {res.get('rms_after', 0):.2f},"
+              f" {res['wall_s']:.0f} s)", flush=True)
+
+    with WorkerPool(args.jobs, main_needed=True) as pool:
+        results = pool.map(one_record, cases, progress)
+    n = len(results)
+    right = sum(r["outcome"] == "right" for r in results)
+    false = [r for r in results if r["outcome"] == "false claim"]
+    print(f"\nright {right}/{n} = {100 * right / n:.0f} %, false claims {len(false)}"
+          + (f" ({'; '.join(r['case'] + ': ' + r['found'] for r in false)})" if false else "")
+          + f", misses {n - right - len(false)}")
+    for r in results:
+        if r["outcome"] == "miss":
+            print(f"  miss: {r['case']} (expect {r['expect']}): {r['found']} - {r.get('reason') or r.get('error', '')}"
+                  + (f" between {', '.join(r['between'])}" if r.get("between") else ""))
+    errs = [r for r in results if "main_rel_error" in r]
+    if errs:
+        print("main parameter error when named right:")
+        for r in errs:
+            print(f"  {r['case']:24s} {r['main']:8s} {100 * r['main_rel_error']:+7.1f} %")
+    print(f"{n} records in {(time.perf_counter() - t0) / 60:.1f} min")
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"records": str(rec), "cases": results, "right": right, "n": n,
+                               "false_claims": len(false)}, indent=1, default=str))
+    print(f"wrote {out}")
+    return 0 if not false else 1
+
+
 def table(results, effects):
     cols = effects + ["none", "ambiguous", "error"]
     rows = ["none"] + effects
@@ -88,7 +172,10 @@ def main(argv=None):
     ap.add_argument("--cycle", default=str(DEFAULT_CYCLE))
     ap.add_argument("--jobs", type=int, default=2, help="records diagnosed in parallel")
     ap.add_argument("--out", default="results/diagnosis_study.json")
+    ap.add_argument("--records", help="a directory of independent records with truth/ (make_study_records.py)")
     args = ap.parse_args(argv)
+    if args.records:
+        return study_records(args)
     effects = args.effects.split(",") if args.effects else list(EFFECTS)
     mags = [float(m) for m in args.magnitudes.split(",")]
     noises = [float(n) for n in args.noises.split(",")]

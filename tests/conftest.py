@@ -17,3 +17,9 @@ def rig_solution():
 
     os.chdir(ROOT)
     return load_model(ROOT / "models/test_rig_dc.yaml").simulate()
+
+
+# The test suite runs the DAE functions interpreted unless DCSIM_COMPILE is set: from a fresh clone the compile
+# cache is cold and each test model would compile once (5-70 s each on a busy 2-core machine). The tests of the
+# compiled path (tests/solve/test_compiled.py) turn it on for themselves, with a cache folder of their own.
+os.environ.setdefault("DCSIM_COMPILE", "0")

@@ -18,10 +18,12 @@ def register(sub):
 
 def check_targets(paths, system) -> list[tuple]:
     """(path, system) pairs to check: a mechanics file as 'mechanics', a machine file as its dc and ls systems."""
+    from dcsim.foundations.resources import find_input
     from dcsim.io.model_yaml import load_yaml
 
     targets = []
     for path in paths:
+        path = find_input(path, "models")  # a user's file, else the shipped one
         data = load_yaml(path)
         if set(data) == {"mechanics"}:
             targets.append((path, "mechanics"))

@@ -1,7 +1,16 @@
-"""What the commands share: --set parsing and the progress line on stderr."""
+"""What the commands share: --set parsing, the result folder of --out, and the one
+place where errors become one line and an exit code.
+
+Exit codes: 0 done, 1 `dcsim check` found a fault or an internal error, 2 a user error (file, key, column, option),
+3 the solver failed (partial result in DIR.failed/), 4 no sizing result, 5 the system refused a write (full disk,
+permissions), 130 / 143 interrupted by SIGINT / SIGTERM.
+"""
 from __future__ import annotations
 
 import sys
+import traceback
+
+EXIT_USER, EXIT_SOLVER, EXIT_OS, EXIT_INTERNAL = 2, 3, 5, 1
 
 
 def parse_sets(items) -> dict:
@@ -15,14 +24,133 @@ def parse_sets(items) -> dict:
         if "=" not in item:
             raise ModelError(f"--set {item}: expected component.parameter=value (e.g. cyl.d_K='90 mm')")
         key, value = item.split("=", 1)
-        parsed = yaml.safe_load(value) if value.strip() else value
+        if not key.strip():
+            raise ModelError(f"--set {item}: the component.parameter before '=' is empty")
+        try:
+            parsed = yaml.safe_load(value) if value.strip() else value
+        except yaml.YAMLError as exc:
+            raise ModelError(f"--set {item}: the value is not valid YAML ({' '.join(str(exc).split())[:120]}); "
+                             f"quote it for the shell, e.g. --set '{key.strip()}=90 mm'") from None
+        if isinstance(parsed, (dict, list)):
+            raise ModelError(f"--set {item}: expected one value (a number or 'number unit'), got a "
+                             f"{type(parsed).__name__}")
         out[key.strip()] = parsed
     return out
 
 
-def progress(t, t_end):
-    """Model.simulate's progress callback: one line on stderr, rewritten in place."""
-    sys.stderr.write(f"\r  t = {t:7.3f} / {t_end:.3f} s")
-    if t >= t_end - 1e-9:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
+def parse_list(text: str, option: str, kind=float, count: int | None = None) -> list:
+    """'a,b,c' of an option -> [kind(a), ...], or one line naming the option and what was expected."""
+    parts = [p.strip() for p in str(text).split(",")]
+    try:
+        values = [kind(p) for p in parts]
+    except ValueError:
+        raise ValueError(f"{option} {text}: expected comma-separated {kind.__name__} values"
+                         + (f", {count} of them" if count else "")) from None
+    if count is not None and len(values) != count:
+        raise ValueError(f"{option} {text}: expected {count} comma-separated values, got {len(values)}")
+    return values
+
+
+def check_file_target(path, option: str):
+    """A single output file (fit's YAML and plot): not a folder, its folder writable, its name not too long."""
+    import os
+    from pathlib import Path
+
+    from dcsim.foundations.outputs import OutputError
+
+    path = Path(path)
+    if path.is_dir():
+        raise OutputError(f"{option} {path}: is a folder; give a file name")
+    parent = path.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{option} {path}: cannot create the folder {parent}: {exc.strerror or exc}") from None
+    if len(path.name.encode()) > os.pathconf(parent, "PC_NAME_MAX"):
+        raise OutputError(f"{option} {path}: the file name is too long for the file system")
+    if not os.access(parent, os.W_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        raise OutputError(f"{option} {path}: not writable")
+
+
+def result_folder(out, *status_files):
+    """The ResultFolder of --out (foundations/outputs.py): checked and locked on entering, before any solving."""
+    from dcsim.foundations.outputs import ResultFolder
+
+    return ResultFolder(out, status_files)
+
+
+def user_error_types() -> tuple:
+    from dcsim.core.component import ModelError
+    from dcsim.foundations.outputs import OutputError
+    from dcsim.foundations.units import UnitError
+    from dcsim.foundations.yamlfile import YamlFileError
+
+    return (ModelError, OutputError, UnitError, YamlFileError, FileNotFoundError, ValueError)
+
+
+def run_guarded(func, args, debug: bool = False) -> int:
+    """Run a command; every error ends as one line on stderr and an exit code (`--debug`: with the traceback)."""
+    from dcsim.foundations import interrupts
+
+    try:
+        with interrupts.handled():
+            return func(args)
+    except interrupts.Interrupted as exc:
+        if sys.stderr.isatty():
+            sys.stderr.write("\n")
+        where = f" at t = {exc.t:.4g} s" if exc.t is not None else ""
+        note = getattr(exc, "note", "")
+        print(f"interrupted{where} ({exc.signal_name}){'; ' + note if note else ''}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:  # outside handled() (should not happen): the SIGINT convention
+        print("interrupted (SIGINT)", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the one place that turns any error into one line
+        if debug:
+            traceback.print_exc()
+        if isinstance(exc, OSError) and not isinstance(exc, FileNotFoundError):
+            name = f"{exc.filename}: " if exc.filename else ""
+            print(f"error: {name}{exc.strerror or exc}; an earlier complete result is kept", file=sys.stderr)
+            return EXIT_OS
+        if isinstance(exc, user_error_types()):
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_USER
+        print(f"internal error: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''} "
+              f"(dcsim --debug ... shows the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def add_solver_options(parser):
+    """--rtol, --atol, --no-compile: the same for every command that integrates (issue 14)."""
+    parser.add_argument("--rtol", type=positive_float("--rtol"), help="IDAS relative tolerance (default: the "
+                        "model file's run.rtol, else 1e-6)")
+    parser.add_argument("--atol", type=positive_float("--atol"), help="IDAS absolute tolerance on the scaled "
+                        "variables, x / x_nominal (default: run.atol, else 1e-6)")
+    parser.add_argument("--no-compile", action="store_true", help="run the DAE functions interpreted (no C "
+                        "compiler, no cache)")
+
+
+def apply_solver_options(args):
+    """Hand --rtol/--atol/--no-compile to every run of this command and its worker processes (environment:
+    DCSIM_RTOL, DCSIM_ATOL, DCSIM_COMPILE=0; Model.solver_options reads them above the model file's run:)."""
+    import os
+
+    for name, value in (("DCSIM_RTOL", args.rtol), ("DCSIM_ATOL", args.atol)):
+        if value is not None:
+            os.environ[name] = repr(value)
+    if args.no_compile:
+        os.environ["DCSIM_COMPILE"] = "0"
+
+
+def positive_float(option: str):
+    def parse(text):
+        import argparse
+
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number, e.g. 1e-6") from None
+        if not value > 0:
+            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number, e.g. 1e-6")
+        return value
+    return parse

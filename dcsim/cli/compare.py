@@ -1,21 +1,20 @@
 """`dcsim compare [MODEL] [--cycle C]`: the paper's LS against DC comparison."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-from dcsim.cli.common import parse_sets, progress
-from dcsim.foundations.resources import shipped as shipped_path
+from dcsim.cli.common import add_solver_options, apply_solver_options, parse_sets, result_folder
+from dcsim.foundations.progress import TimeBar
+from dcsim.foundations.resources import find_input
 
 DEFAULT_MODEL = "models/excavator.yaml"
 DEFAULT_CYCLE = "cycles/lift_7m.yaml"
 
 
 def shipped(relative: str) -> str:
-    """A default file: as given when it exists here, else the one shipped with dcsim's repository."""
-    if Path(relative).exists():
-        return relative
-    repo = shipped_path(relative)
-    return str(repo) if repo.exists() else relative
+    """A file the user named: as given when it exists here, else the shipped one (by path or short name)."""
+    return find_input(relative, "cycles" if relative.startswith("cycles") else "models")
 
 
 def register(sub):
@@ -25,18 +24,61 @@ def register(sub):
     c.add_argument("--cycle", help=f"cycle YAML (default {DEFAULT_CYCLE})")
     c.add_argument("--out", default="results/compare", help="output folder (default %(default)s)")
     c.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE", help="override a parameter (both systems)")
-    c.add_argument("--quiet", action="store_true")
+    c.add_argument("--no-steady", action="store_true", help="start both systems from the start values, not a "
+                   "steady state")
+    c.add_argument("--uncertainty", action="store_true", help="also vary every assumption over its documented "
+                   "range (dcsim params): the band of the ratio, tornado.png")
+    c.add_argument("--processes", type=int, help="worker processes of the uncertainty study (default: one per CPU)")
+    c.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_solver_options(c)
     c.set_defaults(func=cmd_compare)
 
 
 def cmd_compare(args) -> int:
+    apply_solver_options(args)
+    from dcsim.foundations.interrupts import Interrupted
+    from dcsim.foundations.outputs import failed_path
+    from dcsim.solve.simulate import SimulationError
     from dcsim.studies.compare.run import format_table, run_comparison
 
-    args.model = args.model or shipped(DEFAULT_MODEL)
-    args.cycle = args.cycle or shipped(DEFAULT_CYCLE)
-    print(f"dcsim compare: {args.model} on {args.cycle} -> {args.out}/")
-    c = run_comparison(args.model, args.cycle, args.out, None if args.quiet else progress, parse_sets(args.set))
-    print(format_table(c))
+    args.model = find_input(args.model or DEFAULT_MODEL, "models")
+    args.cycle = find_input(args.cycle or DEFAULT_CYCLE, "cycles")
     out = Path(args.out)
+    sets = parse_sets(args.set)
+    # ls/, dc/ and comparison.json are one unit: written aside, moved into place together
+    with result_folder(out, "comparison.json", "ls/summary.json", "dc/summary.json") as folder:
+        print(f"dcsim compare: {args.model} on {args.cycle} -> {args.out}/")
+        try:
+            c = run_comparison(args.model, args.cycle, folder.path, TimeBar(enabled=not args.quiet), sets,
+                               steady_start=False if args.no_steady else None)
+        except SimulationError as exc:
+            dest = folder.finish("failed", str(exc))
+            print(f"error: {exc}\nwhat was computed is in {dest}/; {out}/ unchanged", file=sys.stderr)
+            return 3
+        except Interrupted as exc:
+            exc.note = f"{out}/ unchanged, what was written is in {failed_path(out)}/"
+            raise
+        if args.uncertainty:
+            add_uncertainty(c, args, folder.path)
+        folder.commit()
+    print(format_table(c))
+    if args.uncertainty:
+        from dcsim.studies.compare.uncertainty import format_band
+
+        print(format_band(c["uncertainty"]))
+        print(f"wrote {out}/tornado.png")
     print(f"wrote {out}/comparison.json, {out}/fig7.png, {out}/ls/, {out}/dc/")
     return 0
+
+
+def add_uncertainty(c: dict, args, out: Path):
+    """The uncertainty band into the comparison (and comparison.json), tornado.png beside it."""
+    from dcsim.foundations.jsonfile import write_json
+    from dcsim.plots.tornado import plot_tornado
+    from dcsim.studies.compare.uncertainty import uncertainty_study
+
+    print("uncertainty: every assumption with a range, one at a time and jointly (worker processes) ...")
+    c["uncertainty"] = uncertainty_study(args.model, args.cycle, parse_sets(args.set), args.processes, central=c,
+                                         steady_start=False if args.no_steady else None)
+    write_json(out / "comparison.json", {k: v for k, v in c.items() if not k.startswith("_")})
+    plot_tornado(c["uncertainty"], out / "tornado.png")

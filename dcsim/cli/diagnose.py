@@ -5,6 +5,8 @@ import sys
 import warnings
 from pathlib import Path
 
+from dcsim.cli.common import result_folder
+
 
 def register(subparsers):
     d = subparsers.add_parser(
@@ -15,8 +17,8 @@ def register(subparsers):
                     "line losses, check valve cracking, entrained air, pump losses, swash-plate lag, accumulator gas "
                     "law) and writes DIR/diagnosis.json, DIR/model_augmented.yaml (when an effect is chosen), "
                     "DIR/residuals.png and DIR/before_after.png.")
-    d.add_argument("model", help="model YAML file")
-    d.add_argument("--data", required=True, help="measured record CSV ('time [s]', columns 'dotted.name [unit]'); "
+    d.add_argument("model", nargs="?", help="model YAML file (not needed with --list-effects)")
+    d.add_argument("--data", help="measured record CSV ('time [s]', columns 'dotted.name [unit]'); "
                    "its sidecar DATA.yaml says which columns are inputs and which measurements, with noise levels")
     d.add_argument("--sidecar", help="sidecar YAML (default: the CSV's name with .yaml)")
     d.add_argument("--out", help="output folder (default results/diagnosis_<data name>)")
@@ -28,6 +30,7 @@ def register(subparsers):
     d.add_argument("--workers", type=int, help="processes for the candidate fits (default min(2, cores))")
     d.add_argument("--no-plots", action="store_true", help="skip residuals.png and before_after.png")
     d.add_argument("--list-effects", action="store_true", help="print the effect library and exit")
+    d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=cmd_diagnose)
 
 
@@ -42,15 +45,25 @@ def cmd_diagnose(args) -> int:
             print(f"{e.id:24s} {e.title}\n{'':24s} on {', '.join(e.components)}; options "
                   f"{e.options or '-'}; fits {fitted}")
         return 0
+    from dcsim.foundations.progress import silence
+
+    silence(args.quiet)
+    if args.model is None or args.data is None:  # argparse cannot say 'required unless --list-effects'
+        missing = " and ".join(n for n, v in (("MODEL", args.model), ("--data DATA.csv", args.data)) if v is None)
+        print(f"error: dcsim diagnose: {missing} required (or --list-effects alone)", file=sys.stderr)
+        return 2
     out = Path(args.out) if args.out else Path("results") / f"diagnosis_{Path(args.data).stem}"
     effects = [e.strip() for e in args.effects.split(",")] if args.effects else None
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", MeasuredDataWarning)  # they are printed by the report instead
-            report = diagnose(args.model, args.data, out_dir=out, max_effects=args.max_effects, effects=effects,
-                              sidecar=args.sidecar, allow_missing=args.allow_missing, plots=not args.no_plots,
-                              workers=args.workers)
-    except (DataError, DiagnosisError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    with result_folder(out, "diagnosis.json") as folder:  # --out checked and locked before any replay
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", MeasuredDataWarning)  # they are printed by the report instead
+                diagnose(args.model, args.data, out_dir=folder.path, max_effects=args.max_effects,
+                         effects=effects, sidecar=args.sidecar, allow_missing=args.allow_missing,
+                         plots=not args.no_plots, workers=args.workers)
+        except (DataError, DiagnosisError) as exc:
+            folder.finish("failed", str(exc))
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        folder.commit()
     return 0

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from dcsim.cli.common import check_file_target, parse_list
+
 
 def register(sub):
     f = sub.add_parser("fit", help="fit a loss model to measurements: pump map (Eq. 1-2), friction (Eq. 3-5), "
@@ -30,11 +32,15 @@ def cmd_fit(args) -> int:
     if args.p_open is not None and args.kind != "check-valve":
         raise ValueError("--p-open applies to 'dcsim fit check-valve' only")
     if args.kind == "pump" and args.orders:
-        kwargs["orders"] = tuple(int(v) for v in args.orders.split(","))
+        kwargs["orders"] = tuple(parse_list(args.orders, "--orders", int, count=3))
+        if min(kwargs["orders"]) < 0:
+            raise ValueError(f"--orders {args.orders}: polynomial orders must be 0 or more")
     if args.kind == "check-valve" and args.p_open is not None:
         from dcsim.foundations.units import to_si
 
         kwargs["p_open"] = to_si(args.p_open, "Pa")  # fixed, e.g. the spring setting of the data sheet
+    for option, path in (("--out", out), ("--plot", plot)):  # before fitting: a file we could not write
+        check_file_target(path, option)
     report = fn(args.data, out, plot, **kwargs)
     print(fitting.format_report(report))
     print(f"wrote {out} and {plot}")

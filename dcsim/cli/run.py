@@ -4,12 +4,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from dcsim.cli.common import parse_sets, progress
+from dcsim.cli.common import add_solver_options, apply_solver_options, parse_sets, result_folder
+from dcsim.foundations.progress import TimeBar
 
 
 def register(sub):
     r = sub.add_parser("run", help="simulate a model on a working cycle; writes timeseries.csv, summary.json, plots")
-    r.add_argument("model", help="model YAML file")
+    r.add_argument("model", help="model YAML file, or a shipped model by name (excavator, test_rig_dc, ...; a file "
+                   "of that name here wins)")
     r.add_argument("--cycle", help="cycle YAML file (default: the model's run.cycle)")
     r.add_argument("--out", help="output folder (default results/<model>_<cycle>)")
     r.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE", help="override a parameter, e.g. "
@@ -17,32 +19,59 @@ def register(sub):
     r.add_argument("--system", help="variant of a machine file: dc or ls (models/excavator.yaml)")
     r.add_argument("--no-steady", action="store_true", help="start from the start values, not a steady state")
     r.add_argument("--quiet", action="store_true", help="no progress output")
+    add_solver_options(r)
     r.set_defaults(func=cmd_run)
 
 
 def cmd_run(args) -> int:
+    apply_solver_options(args)
     from dcsim.api import Model
+    from dcsim.foundations.interrupts import Interrupted
     from dcsim.foundations.jsonfile import write_json
+    from dcsim.foundations.outputs import failed_path
     from dcsim.io.results import write_run
+    from dcsim.solve.cavitation import cavitation_line
     from dcsim.solve.simulate import SimulationError
 
     model = Model.load(args.model, parse_sets(args.set), system=args.system)
     cycle = model.resolve_cycle(args.cycle)
+    if cycle is None or (cycle.from_file and model.machine is None):  # before --out is touched: a cycle (or
+        from dcsim.cycles.coverage import check_coverage  # none) leaves no input at 0 the model does not allow
+
+        check_coverage(cycle, model.dae.u_names, model.default_inputs(), model.source)
     out = Path(args.out or Path("results") / f"{model.name}_{cycle.name if cycle else 'free'}")
-    print(f"dcsim run: model {args.model}, cycle {cycle.source if cycle else 'none'} -> {out}/")
-    try:
-        sol = model.simulate(cycle, steady_start=False if args.no_steady else None,
-                             progress=None if args.quiet else progress)
-    except SimulationError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        if exc.partial is not None:
-            write_run(exc.partial, out, model.source, cycle.source if cycle else "", plots=False)
-            write_json(out / "failure.json", {"error": str(exc), "t_reached_s": float(exc.partial.t[-1])})
-            print(f"partial results up to t = {exc.partial.t[-1]:.4g} s written to {out}/", file=sys.stderr)
-        return 3
-    summary = write_run(sol, out, model.source, cycle.source if cycle else "")
+    sources = (model.source, cycle.source if cycle else "")
+    with result_folder(out, "summary.json") as folder:  # --out checked and locked before solving
+        print(f"dcsim run: model {model.source}, cycle {cycle.source if cycle else 'none'} -> {out}/")
+        try:
+            sol = model.simulate(cycle, steady_start=False if args.no_steady else None,
+                                 progress=TimeBar(model.name, enabled=not args.quiet))
+        except Interrupted as exc:
+            exc.note = f"{out}/ unchanged" + (f", partial result in {failed_path(out)}/" if exc.partial else "")
+            if exc.partial is not None:
+                write_run(exc.partial, folder.path, *sources, plots=False, status="interrupted",
+                          error=f"interrupted by {exc.signal_name} at t = {exc.t} s")
+            raise
+        except SimulationError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            if exc.partial is not None:
+                write_run(exc.partial, folder.path, *sources, plots=False, status="failed", error=str(exc))
+                write_json(folder.path / "failure.json", {"error": str(exc),
+                                                          "t_reached_s": float(exc.partial.t[-1])})
+            dest = folder.finish("failed", str(exc))
+            print(f"partial results{'' if exc.partial is None else f' up to t = {exc.partial.t[-1]:.4g} s'} "
+                  f"written to {dest}/; {out}/ unchanged", file=sys.stderr)
+            return 3
+        try:
+            summary = write_run(sol, folder.path, *sources)
+        except Interrupted as exc:
+            exc.t, exc.note = float(sol.t[-1]), f"while writing; {out}/ unchanged, partial files in {failed_path(out)}/"
+            raise
+        folder.commit()
     e = summary["energy_J"]
     print(sol.summary_text())
+    if cavitation_line(summary["cavitation"]):
+        print(cavitation_line(summary["cavitation"]))
     print(f"  shaft in {e['shaft_in'] / 1e3:.3f} kJ, actuator out {e['actuator_out'] / 1e3:.3f} kJ, "
           f"losses {e['losses']['total'] / 1e3:.3f} kJ, stored {e['stored'] / 1e3:.3f} kJ, "
           f"closure {e['closure_rel']:.2e}")

@@ -4,7 +4,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from dcsim.cli.common import parse_sets
+from dcsim.cli.common import parse_list, parse_sets, result_folder
+from dcsim.foundations.progress import CountBar
 
 
 def register(sub):
@@ -16,6 +17,7 @@ def register(sub):
     c.add_argument("--system", help="variant of a machine file (default dc)")
     c.add_argument("--weights", help="comma-separated weights in J per litre of accumulator (Pareto front)")
     c.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE")
+    c.add_argument("--quiet", action="store_true", help="no progress bar and stage lines")
     c.set_defaults(func=cmd_size)
 
 
@@ -25,14 +27,18 @@ def cmd_size(args) -> int:
 
     model = Model.load(args.model, parse_sets(args.set), system=args.system)
     out = Path(args.out or Path("results") / f"{model.name}_sizing")
-    weights = [float(w) for w in args.weights.split(",")] if args.weights else None
-    print(f"dcsim size: {args.model} on {', '.join(args.cycle or ['the model cycle'])} -> {out}/")
-    try:
-        report = size_cycles(model, args.cycle or [None], out, weights)
-    except SizingError as exc:
-        print(f"no sizing result: {exc}", file=sys.stderr)
-        print(f"wrote {out}/sizing.json (feasible: false)", file=sys.stderr)
-        return 4
+    weights = parse_list(args.weights, "--weights") if args.weights else None
+    with result_folder(out, "sizing.json") as folder:  # --out checked and locked before solving
+        print(f"dcsim size: {args.model} on {', '.join(args.cycle or ['the model cycle'])} -> {out}/")
+        try:
+            bar = CountBar(len(weights) if weights else None, "sizing", "weight", enabled=not args.quiet)
+            report = size_cycles(model, args.cycle or [None], folder.path, weights, progress=bar)
+        except SizingError as exc:
+            dest = folder.finish("failed", str(exc))
+            print(f"no sizing result: {exc}", file=sys.stderr)
+            print(f"wrote {dest}/sizing.json (feasible: false, status: failed); {out}/ unchanged", file=sys.stderr)
+            return 4
+        folder.commit()
     print(format_report(report))
     print(f"wrote {out}/sizing.json, pareto.png, lp_pressure.png")
     return 0

@@ -6,6 +6,9 @@ from dcsim.components.hydraulic.pump import ServoPump
 from dcsim.components.hydraulic.valves import PilotCheckValve, ReliefValve, ShutOffValve
 from dcsim.components.hydraulic.line import Line
 from dcsim.components.hydraulic.accumulator import Accumulator
+from dcsim.components.hydraulic.poppet_check import PilotPoppetCheckValve
+from dcsim.components.hydraulic.displacement_machine import DisplacementMachine
+from dcsim.components.hydraulic.laminar import LaminarOrifice
 from dcsim.components.hydraulic.charge_pump import ChargePump
 from dcsim.components.hydraulic.servo_unit import ServoPumpUnit
 from dcsim.components.hydraulic.load_sensing import LSNetwork, LSPump, LSValveSection, VelocityToSpool
@@ -17,5 +20,6 @@ COMPONENT_TYPES = {
     for cls in (Volume, Orifice, PressureSource, Tank, ShaftSpeed, ServoPump, DifferentialCylinder, PilotCheckValve,
                 ReliefValve, Mass, PositionSensor, PositionController, FlowSource, SignalSource,
                 ServoPumpUnit, PlanarLinkage, Line, Accumulator, ChargePump, ShutOffValve,
-                LSPump, LSValveSection, LSNetwork, VelocityToSpool)
+                LSPump, LSValveSection, LSNetwork, VelocityToSpool, PilotPoppetCheckValve, DisplacementMachine,
+                LaminarOrifice)
 }

@@ -8,11 +8,11 @@ whose defaults are those of `Fluid()`, and a model's `fluid:` mapping overrides 
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 from dcsim.core import smooth
 from dcsim.core.component import REQUIRED, Option, Param
+from dcsim.losses.oil import walther_nu
 
 
 @dataclass
@@ -23,19 +23,9 @@ class Fluid:
     nu_40: float = 46e-6  # kinematic viscosity at 40 degC [m2/s]
     nu_100: float = 6.8e-6  # kinematic viscosity at 100 degC [m2/s]
 
-    def _walther(self):
-        t1, t2 = 313.15, 373.15
-        y1 = math.log10(math.log10(self.nu_40 * 1e6 + 0.7))
-        y2 = math.log10(math.log10(self.nu_100 * 1e6 + 0.7))
-        b = (y1 - y2) / (math.log10(t2) - math.log10(t1))
-        a = y1 + b * math.log10(t1)
-        return a, b
-
     def nu(self, T: float | None = None) -> float:
-        """Kinematic viscosity [m2/s] at temperature T [K]."""
-        a, b = self._walther()
-        T = self.T if T is None else T
-        return (10 ** (10 ** (a - b * math.log10(T))) - 0.7) * 1e-6
+        """Kinematic viscosity [m2/s] at temperature T [K] (Ubbelohde-Walther, dcsim.losses.oil)."""
+        return walther_nu(self.T if T is None else T, self.nu_40, self.nu_100)
 
     def mu(self, T: float | None = None) -> float:
         """Dynamic viscosity [Pa s]."""
@@ -53,7 +43,7 @@ _FLUID_UNITS = {"beta": "Pa", "rho": "kg/m3", "mu": "Pa*s", "T": "K"}
 _FLUID_DOCS = {"beta": "effective bulk modulus of oil and hoses", "rho": "oil density",
                "mu": "dynamic oil viscosity", "T": "oil temperature"}
 _FLUID_BOUNDS = {"beta": (1e6, None), "rho": None, "mu": (1e-6, None), "T": None}
-FLUID_PARAMS = {name: Param(_FLUID_UNITS[name], value, _FLUID_DOCS[name], _FLUID_BOUNDS[name])
+FLUID_PARAMS = {name: Param(_FLUID_UNITS[name], value, _FLUID_DOCS[name], _FLUID_BOUNDS[name], positive=True)
                 for name, value in Fluid().defaults().items()}
 
 
@@ -72,40 +62,53 @@ P_ATM = 101325.0  # Pa, the absolute pressure at which the air fraction x_air is
 BULK_MODULUS_OPTION = {"bulk_modulus": Option("constant", "oil bulk modulus: 'constant' beta, or 'entrained_air' "
                                               "(beta falls at low pressure with the air fraction x_air)",
                                               ("constant", "entrained_air"))}
+P_VAP = 1e3  # Pa absolute, vapour pressure of the oil (see BULK_MODULUS_PARAMS)
+X_NUCLEI = 1e-7  # free gas fraction of the cavitation nuclei at atmospheric pressure
+
 BULK_MODULUS_PARAMS = {
     "x_air": Param("1", 0.0, "entrained (undissolved) air volume fraction at atmospheric pressure "
                              "(bulk_modulus: entrained_air)", bounds=(0.0, 0.5)),
     "n_air": Param("1", 1.0, "polytropic exponent of the air bubbles: 1 isothermal .. 1.4 adiabatic",
                    bounds=(1.0, 1.4)),
     "p_atm": Param("Pa", P_ATM, "atmospheric pressure (model pressures are gauge)"),
+    "p_vap": Param("Pa", P_VAP, "vapour pressure of the oil, absolute: the lowest pressure a volume reaches "
+                                "(assumption: 1 kPa; mineral oil's light fractions and dissolved water lie at "
+                                "0.1-2 kPa at 20-60 degC, water alone 2.3 kPa at 20 degC)", bounds=(1.0, None)),
+    "x_nuclei": Param("1", X_NUCLEI, "free gas of the cavitation nuclei (micro-bubbles, crevices) at atmospheric "
+                                     "pressure with bulk_modulus: constant (assumption: 1e-7; its size sets how "
+                                     "sharply the pressure stops at p_vap, not where; the stiffness above 1 bar "
+                                     "changes by < 0.2 %)", bounds=(1e-12, 0.5)),
 }
 
 
-def bulk_modulus_entrained_air(p, beta_L, x_air, n_air=1.0, p_atm=P_ATM, p_abs_min=0.05e5):
-    """Effective bulk modulus [Pa] of oil with entrained air at gauge pressure p [Pa] (numpy or CasADi).
+def bulk_modulus_entrained_air(p, beta_L, x_air, n_air=1.0, p_atm=P_ATM, p_vap=P_VAP, dp_floor=0.1):
+    """Effective bulk modulus [Pa] of oil with gas bubbles at gauge pressure p [Pa] (numpy or CasADi).
 
     The standard model (Merritt; also the basis of Simscape's isothermal/polytropic air option): a mixture of
-    liquid of bulk modulus beta_L with air bubbles that occupy the volume fraction x_air at atmospheric pressure
-    and follow p V^n_air = const. With the air-to-liquid volume ratio R(p) = x_r (p_atm / p_abs)^(1 / n_air),
+    liquid of bulk modulus beta_L with bubbles that occupy the volume fraction x_air at atmospheric pressure. A
+    bubble holds the oil's vapour at p_vap besides its gas, so the gas is compressed by p_g = p_abs - p_vap and
+    follows p_g V^n_air = const. With the gas-to-liquid volume ratio R(p) = x_r ((p_atm - p_vap) / p_g)^(1 / n_air),
     x_r = x_air / (1 - x_air), the mixture's -V dp/dV is
 
-        beta_eff(p) = beta_L (1 + R) / (1 + R beta_L / (n_air p_abs))
+        beta_eff(p) = beta_L (1 + R) / (1 + R beta_L / (n_air p_g))
 
-    beta_eff -> beta_L at high pressure and falls by orders of magnitude near atmospheric pressure. The absolute
-    pressure p_abs = p + p_atm is kept above p_abs_min by a smooth max (a cavitating node would otherwise divide by
-    zero); x_air = 0 gives beta_L exactly.
+    beta_eff -> beta_L at high pressure, falls by orders of magnitude near atmospheric pressure and goes to zero
+    like n_air p_g as the pressure approaches the vapour pressure: cavitation. A volume drained further grows its
+    cavity (R without bound) while its pressure settles on p_vap; it never falls below it, and no work is done at
+    negative absolute pressure. p_g is kept above dp_floor (0.1 Pa, below any solver tolerance on a pressure) by a
+    smooth max, so the expression stays finite when an integrator step overshoots.
     """
-    p_abs = smooth.smooth_max(p + p_atm, p_abs_min, 0.2 * p_abs_min)
+    p_g = smooth.smooth_max(p + p_atm - p_vap, dp_floor, dp_floor)
     x_r = x_air / (1.0 - x_air)
-    R = x_r * (p_atm / p_abs) ** (1.0 / n_air)
-    return beta_L * (1.0 + R) / (1.0 + R * beta_L / (n_air * p_abs))
+    R = x_r * ((p_atm - p_vap) / p_g) ** (1.0 / n_air)
+    return beta_L * (1.0 + R) / (1.0 + R * beta_L / (n_air * p_g))
 
 
 def effective_bulk_modulus(comp, p):
     """The bulk modulus a component with the BULK_MODULUS_OPTION uses at pressure p (its parameter 'beta' is the
-    liquid's). Energy: the component stores p V / beta_eff(p) dp/dt, the same beta_eff as in its dp/dt, so the
-    ledger closes exactly with either option."""
+    liquid's). 'constant' is the liquid's beta with only the cavitation nuclei x_nuclei as free gas: the same above
+    atmospheric pressure, falling to zero at the vapour pressure (cavitation). Energy: the component stores
+    p V / beta_eff(p) dp/dt, the same beta_eff as in its dp/dt, so the ledger closes exactly with either option."""
     beta = comp.par("beta")
-    if comp.opt("bulk_modulus") == "constant":
-        return beta
-    return bulk_modulus_entrained_air(p, beta, comp.par("x_air"), comp.par("n_air"), comp.par("p_atm"))
+    x = comp.par("x_nuclei") if comp.opt("bulk_modulus") == "constant" else comp.par("x_air")
+    return bulk_modulus_entrained_air(p, beta, x, comp.par("n_air"), comp.par("p_atm"), comp.par("p_vap"))

@@ -8,6 +8,7 @@ their ports. The assembler (core/assembly.py, a list of passes) flattens the tre
 from __future__ import annotations
 
 import difflib
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,6 +38,7 @@ class Param:
     default: Any = REQUIRED
     doc: str = ""
     bounds: tuple | None = None  # physically valid range (SI), checked on input
+    positive: bool = False  # physics needs > 0 (a volume, a bulk modulus, a mass): 0 is refused at load
 
 
 @dataclass
@@ -86,8 +88,12 @@ class PowerTerm:
 
 
 def nearest(word: str, candidates) -> str:
-    match = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.5)
-    return f" (did you mean '{match[0]}'?)" if match else ""
+    """' (did you mean 'X'?)' for the candidate closest to `word`, ignoring case ('d_k' -> 'd_K'); '' if none."""
+    by_lower = {}
+    for name in map(str, candidates):
+        by_lower.setdefault(name.lower(), name)
+    match = difflib.get_close_matches(str(word).lower(), list(by_lower), n=1, cutoff=0.5)
+    return f" (did you mean '{by_lower[match[0]]}'?)" if match else ""
 
 
 class Component:
@@ -145,6 +151,12 @@ class Component:
         except UnitError as exc:
             raise ModelError(f"{type(self).__name__} '{self.name}': parameter '{key}': {exc} "
                              f"(expected a value in {decl.unit})") from None
+        if not math.isfinite(value):  # NaN passes every comparison below: refuse it by name
+            raise ModelError(f"{type(self).__name__} '{self.name}': parameter '{key}' = {raw} is not a finite "
+                             f"number (expected a value in {decl.unit})")
+        if decl.positive and value <= 0:
+            raise ModelError(f"{type(self).__name__} '{self.name}': parameter '{key}' = {raw} must be positive "
+                             f"({decl.doc or decl.unit})")
         if decl.bounds is not None:
             lo, hi = decl.bounds
             if (lo is not None and value < lo) or (hi is not None and value > hi):

@@ -83,6 +83,33 @@ def add_node_equations(flat: FlatModel):
     for port in loose:
         if port.domain.through is not None:
             flat.equations.append((port.through, port.owner, "unconnected"))
+    # named in the report, and by the structural passes when the system they leave does not hold together
+    flat.report["unconnected_ports"] = {port.path: port.domain.name for port in loose}
+
+
+def unconnected_text(flat: FlatModel, physical_only: bool = False) -> str:
+    """'cyl.A (hydraulic), ctrl.x (signal)': the ports no connection reaches, physical (through) ones first."""
+    loose = flat.report.get("unconnected_ports", {})
+    names = sorted(loose, key=lambda n: (loose[n] == "signal", n))
+    if physical_only:
+        names = [n for n in names if loose[n] != "signal"]
+    return ", ".join(f"{n} ({loose[n]})" for n in names)
+
+
+def repeated_ports(entries) -> list[str]:
+    """Lines for every port name that appears in more than one connection entry, or twice in one: a model file
+    gives each node as one list, so a port in two lists joins two nodes the author meant to keep apart."""
+    seen: dict[str, list[int]] = {}
+    for i, entry in enumerate(entries):
+        for name in entry:
+            seen.setdefault(str(name), []).append(i)
+    lines = []
+    for name, where in seen.items():
+        if len(where) > 1:
+            places = sorted(set(where))
+            lines.append(f"port {name} is listed twice in connections[{places[0]}]" if len(places) == 1 else
+                         f"port {name} is in {len(places)} nodes: " + ", ".join(f"connections[{i}]" for i in places))
+    return lines
 
 
 # ------------------------------------------------------------------------------------------- connections

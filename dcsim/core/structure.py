@@ -6,7 +6,7 @@ from __future__ import annotations
 import casadi as cs
 
 from dcsim.core.component import ModelError
-from dcsim.core.nodes import FlatModel
+from dcsim.core.nodes import FlatModel, unconnected_text
 
 
 def check_balance(flat: FlatModel):
@@ -22,7 +22,10 @@ def check_balance(flat: FlatModel):
             per_comp.append(f"{comp.describe()}: {comp_eq} equations, {comp_z} unknowns")
     hint = ("; components whose local counts differ (connections count at the first port of a node): "
             + "; ".join(per_comp[:8])) if per_comp else ""
-    raise ModelError(f"unbalanced system: {n_eq} equations for {n_z} algebraic unknowns "
+    loose = unconnected_text(flat)
+    lead = f"unconnected ports: {loose}; connect the one that should be (a signal input has no value open). " \
+        if loose and n_eq < n_z else ""
+    raise ModelError(f"{lead}unbalanced system: {n_eq} equations for {n_z} algebraic unknowns "
                      f"({'too many equations' if n_eq > n_z else 'too few equations'}){hint}")
 
 
@@ -30,7 +33,12 @@ def check_index_one(flat: FlatModel):
     """dg/dz must have full structural rank; the rank goes into the report."""
     z_sym = cs.vertcat(*[d.sym for d in flat.z]) if flat.z else cs.SX(0, 1)
     g_vec = cs.vertcat(*[e for e, _, _ in flat.equations]) if flat.equations else cs.SX(0, 1)
-    flat.report.update(structural_index_report(g_vec, z_sym, [(c, label) for _, c, label in flat.equations], flat.z))
+    try:
+        flat.report.update(structural_index_report(g_vec, z_sym, [(c, label) for _, c, label in flat.equations],
+                                                   flat.z))
+    except ModelError as exc:
+        loose = unconnected_text(flat)
+        raise ModelError(f"unconnected ports: {loose}; {exc}" if loose else str(exc)) from None
 
 
 def structural_index_report(g_vec, z_sym, owners, z_decls) -> dict:

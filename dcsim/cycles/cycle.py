@@ -1,6 +1,7 @@
 """A working cycle: duration, output step and the signals that drive a model's inputs."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,6 +24,7 @@ class Cycle:
     description: str = ""
     signals: dict = field(default_factory=dict)  # ready Signal objects (from code or task-space builders)
     raw: dict = field(default_factory=dict)
+    from_file: bool = False  # a cycle file must drive every model input (cycles/coverage.py); code may leave some
 
     @classmethod
     def from_yaml(cls, path) -> "Cycle":
@@ -36,10 +38,10 @@ class Cycle:
             dt = to_si(data.get("dt", "10 ms"), "s")
         except UnitError as exc:
             raise ModelError(f"{path}: duration/dt: {exc}") from None
-        if duration <= 0 or dt <= 0 or dt > duration:
+        if not (math.isfinite(duration) and math.isfinite(dt)) or duration <= 0 or dt <= 0 or dt > duration:
             raise ModelError(f"{path}: need 0 < dt <= duration, got dt = {dt} s, duration = {duration} s")
         return cls(data.get("name", path.stem), duration, dt, data.get("signals") or {}, str(path),
-                   data.get("description", ""), raw=data)
+                   data.get("description", ""), raw=data, from_file=True)
 
     def bind(self, input_units: dict[str, str]):
         """Signals for a model's inputs {name: SI unit} -> inputs(t) function. Unknown signal names are errors."""

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -37,5 +38,7 @@ def dumps(data) -> str:
 def write_json(path, data) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(dumps(data))
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(dumps(data))
+    os.replace(tmp, path)  # a reader sees the old file or the new one, never half of one
     return path

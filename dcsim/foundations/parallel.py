@@ -1,17 +1,23 @@
-"""The one worker pool of dcsim: tasks in spawned processes that each initialise once, or in this process.
+"""The one worker pool of dcsim, on dask.distributed: tasks on workers that each initialise once, or in this process.
 
-Spawn, not fork: a fresh interpreter per worker, since CasADi objects do not pickle and a fork would copy the
-parent's threads and CasADi state. Each worker runs `initializer(*initargs)` once (load a model, build its
-integrator) and keeps what it built in its own module state for all the tasks it is given.
+Embedded default: a LocalCluster of worker processes (one thread each: CasADi objects do not pickle, so each
+process keeps its own model) sized to the machine. With a scheduler address (`scheduler=` or the environment
+variable DCSIM_SCHEDULER) the same tasks go to an existing cluster (`dask scheduler` / `dask worker`,
+dask-jobqueue, Kubernetes). A worker runs `initializer(*initargs)` once per pool (load a model, build its
+integrator) and keeps what it built in its own module state for every task of that pool it is given. Tasks go in
+batches; a worker that dies has its batches rescheduled on the others by the scheduler.
 """
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
+import pickle
 import sys
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
+import uuid
 from typing import Callable, Iterable
+
+SCHEDULER_ENV = "DCSIM_SCHEDULER"  # a scheduler address every pool connects to when none is given
 
 
 def default_workers(n_tasks: int | None = None) -> int:
@@ -23,18 +29,23 @@ def default_workers(n_tasks: int | None = None) -> int:
     return max(1, n)
 
 
+def scheduler_address(explicit: str | None = None) -> str | None:
+    """The scheduler to submit to: the one given, else $DCSIM_SCHEDULER, else None (an embedded LocalCluster)."""
+    return explicit or os.environ.get(SCHEDULER_ENV) or None
+
+
 class WorkerDied(RuntimeError):
-    """A worker process ended without returning its task's result."""
+    """A worker process ended without returning its task's result (and the scheduler gave up rescheduling)."""
 
 
 @contextlib.contextmanager
 def main_not_reimported(needed: bool = False):
-    """Keep spawned workers from re-running the main script, unless a task function lives there (`needed`).
+    """Keep spawned worker processes from re-running the main script while a LocalCluster starts them.
 
     A spawned child imports the parent's __main__ (by path or module name) before it unpickles anything. Re-running
     it costs time and breaks scripts without an `if __name__ == '__main__':` guard and code run from stdin. While
-    the pool starts its workers, __main__ is shown without __file__ and __spec__, which is how a child decides not
-    to import it."""
+    the cluster starts its workers, __main__ is shown without __file__ and __spec__, which is how a child decides
+    not to import it. (Task functions defined in __main__ still reach the workers: dask pickles them by value.)"""
     main = sys.modules.get("__main__")
     if main is None or needed:
         yield
@@ -49,19 +60,65 @@ def main_not_reimported(needed: bool = False):
         main.__dict__.update(saved)
 
 
-class WorkerPool:
-    """`workers` spawned processes (or this process for workers <= 1) that run tasks after one initialisation.
+# in a worker process: the key of the pool whose initializer ran last (its state is what the module globals hold)
+_INITIALISED: dict = {}
 
-    map(task, items, on_result) returns the results in the order of `items`; a task that raises gives the
-    exception object as its result (the caller decides what a failure means), a worker that dies gives WorkerDied.
-    """
+
+def _portable(exc: BaseException) -> BaseException:
+    """The exception itself if it pickles (to travel back to the client), else a RuntimeError with its text."""
+    try:
+        pickle.dumps(exc)
+        return exc
+    except Exception:  # noqa: BLE001 - e.g. an exception that holds CasADi objects
+        return RuntimeError(f"{type(exc).__name__}: {exc}")
+
+
+def _run_batch(pool_key: str, initializer, initargs, task, items) -> list:
+    """On a worker: initialise for this pool if another pool's (or no) state is loaded, then run the batch.
+    Each item's result, or its exception."""
+    if _INITIALISED.get("key") != pool_key:
+        _INITIALISED.clear()
+        if initializer is not None:
+            try:
+                initializer(*initargs)
+            except Exception as exc:  # noqa: BLE001 - every item of the batch reports it
+                return [_portable(exc)] * len(items)
+        _INITIALISED["key"] = pool_key
+    out = []
+    for item in items:
+        try:
+            out.append(task(item))
+        except Exception as exc:  # noqa: BLE001 - handed back to the caller, who decides what a failure means
+            out.append(_portable(exc))
+    return out
+
+
+class WorkerPool:
+    """`workers` dask worker processes (or this process for workers <= 1 without a scheduler) that run tasks after
+    one initialisation per worker.
+
+    map(task, items, on_result) returns the results in the order of `items`, calling on_result(i, result) as each
+    arrives; a task that raises gives the exception object as its result, a task whose workers kept dying gives
+    WorkerDied. `scheduler`: an address such as tcp://host:8786 (default $DCSIM_SCHEDULER, else a LocalCluster of
+    `workers` processes). `batch`: items per dask task (fewer, larger tasks when there are many short ones).
+    `main_needed` is kept for callers of the former process pool; dask needs no import of the main script."""
 
     def __init__(self, workers: int, initializer: Callable | None = None, initargs: tuple = (),
-                 main_needed: bool = False):
+                 main_needed: bool = False, scheduler: str | None = None, batch: int = 1,
+                 dashboard: bool = True):
         self.workers = max(1, int(workers))
         self.initializer, self.initargs, self.main_needed = initializer, tuple(initargs), main_needed
-        self._pool = None
+        self.scheduler = scheduler_address(scheduler)
+        self.batch = max(1, int(batch))
+        self.dashboard = dashboard
+        self.key = uuid.uuid4().hex[:12]
+        self._client = self._cluster = self._initargs = None
         self._local_ready = False
+
+    @property
+    def local(self) -> bool:
+        """Whether tasks run in this process (one worker and no scheduler)."""
+        return self.workers == 1 and self.scheduler is None
 
     def __enter__(self):
         return self
@@ -69,48 +126,74 @@ class WorkerPool:
     def __exit__(self, *exc):
         self.close()
 
-    def _start(self):
-        if self._pool is None:
-            import multiprocessing
+    def start(self):
+        """Connect to the scheduler or start the LocalCluster (map does it when needed); returns the dask Client."""
+        if self._client is None and not self.local:
+            from distributed import Client, LocalCluster
 
-            ctx = multiprocessing.get_context("spawn")
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=ctx,
-                                             initializer=self.initializer, initargs=self.initargs)
-        return self._pool
+            if self.scheduler is not None:
+                self._client = Client(self.scheduler, timeout="30s")
+            else:
+                with main_not_reimported(self.main_needed):
+                    self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                                 dashboard_address=":0" if self.dashboard else None,
+                                                 silence_logs=logging.CRITICAL)
+                self._client = Client(self._cluster)
+            # the initializer's arguments travel once to each worker, not with every task
+            self._initargs = self._client.scatter([self.initargs], broadcast=True, hash=False)[0]
+        return self._client
+
+    @property
+    def dashboard_link(self) -> str | None:
+        """The dask dashboard's address (None in this process or without bokeh installed)."""
+        if self._client is None:
+            return None
+        try:
+            return self._client.dashboard_link
+        except Exception:  # noqa: BLE001 - no dashboard on this scheduler
+            return None
 
     def map(self, task: Callable, items: Iterable, on_result: Callable | None = None) -> list:
         items = list(items)
         results: list = [None] * len(items)
-        if self.workers == 1:
-            if not self._local_ready and self.initializer is not None:
-                self.initializer(*self.initargs)
-            self._local_ready = True
-            for i, item in enumerate(items):
-                try:
-                    results[i] = task(item)
-                except Exception as exc:  # noqa: BLE001 - handed back to the caller, as in a worker
-                    results[i] = exc
-                if on_result is not None:
-                    on_result(i, results[i])
-            return results
-        pool = self._start()
-        # workers are spawned on demand inside submit(): keep __main__ hidden for every one of them
-        with main_not_reimported(self.main_needed):
-            futures = {pool.submit(task, item): i for i, item in enumerate(items)}
+        if self.local:
+            return self._map_here(task, items, on_result, results)
+        from distributed import as_completed
+
+        client = self.start()
+        batches = [list(range(i, min(i + self.batch, len(items)))) for i in range(0, len(items), self.batch)]
+        futures = {client.submit(_run_batch, self.key, self.initializer, self._initargs, task,
+                                 [items[j] for j in b], pure=False): b for b in batches}
         for fut in as_completed(futures):
-            i = futures[fut]
+            idx = futures.pop(fut)
             try:
-                results[i] = fut.result()
-            except BrokenProcessPool as exc:
-                results[i] = WorkerDied(f"worker process died: {exc}")
-            except Exception as exc:  # noqa: BLE001
+                outs = fut.result()
+            except Exception as exc:  # noqa: BLE001 - KilledWorker after repeated deaths, a lost scheduler
+                died = type(exc).__name__ in ("KilledWorker", "CommClosedError")
+                outs = [WorkerDied(f"worker process died: {exc}") if died else exc] * len(idx)
+            for j, out in zip(idx, outs):
+                results[j] = out
+                if on_result is not None:
+                    on_result(j, out)
+        return results
+
+    def _map_here(self, task, items, on_result, results):
+        if not self._local_ready and self.initializer is not None:
+            self.initializer(*self.initargs)
+        self._local_ready = True
+        for i, item in enumerate(items):
+            try:
+                results[i] = task(item)
+            except Exception as exc:  # noqa: BLE001 - handed back to the caller, as in a worker
                 results[i] = exc
             if on_result is not None:
                 on_result(i, results[i])
         return results
 
     def close(self):
-        if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
-            self._pool = None
-
+        if self._client is not None:
+            self._client.close()
+            self._client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None

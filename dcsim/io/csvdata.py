@@ -18,6 +18,8 @@ the fitted parameter YAML under a comment header that names its data.
 """
 from __future__ import annotations
 
+import warnings
+
 import re
 from pathlib import Path
 
@@ -106,9 +108,10 @@ def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = N
         if not same_dimension(unit, si_unit):
             raise DataError(f"{path}: {label} has a unit that is unknown or not convertible to {si_unit}")
         values = column_values(path, label, body, col)
-        bad = np.flatnonzero(np.isnan(values))
+        bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
-            raise DataError(f"{path}: {label} has {bad.size} missing or NaN values (first at line {body[bad[0]][0]})")
+            raise DataError(f"{path}: {label} has {bad.size} missing, NaN or infinite values (first at line "
+                            f"{body[bad[0]][0]}: {body[bad[0]][1][col]!r})")
         try:
             out[name] = convert(values, unit, si_unit)
         except UnitError as exc:
@@ -196,3 +199,42 @@ def fit_quality(measured, fitted, points: dict) -> dict:
         "worst": {"measured": float(measured[i]), "fitted": float(fitted[i]), "error": float(err[i]),
                   "point": {k: float(np.broadcast_to(v, measured.shape)[i]) for k, v in points.items()}},
     }
+
+
+# ------------------------------------------------------------------------------------------------ outliers
+# One bad reading (a spike, a wrong unit, a dropped digit) is tens of sigma off; Gaussian sensor noise passes 5
+# sigma once in 1.7 million samples. So a point more than OUTLIER_SIGMAS robust sigmas from the fit (or from its
+# local median in a record) is an outlier, and a data set with more than OUTLIER_SHARE of them is not fitted at all:
+# that many is a model or data problem, not a few bad readings.
+OUTLIER_SIGMAS = 5.0
+OUTLIER_SHARE = 0.05
+
+
+def robust_sigma(r, floor: float = 0.0) -> float:
+    """Standard deviation of the bulk of `r` from its median absolute deviation (1.4826 MAD: exact for Gaussian
+    noise, blind to a few wild values); never below `floor` (a noise-free synthetic set has MAD 0)."""
+    r = np.asarray(r, float)
+    return max(1.4826 * float(np.median(np.abs(r - np.median(r)))) if r.size else 0.0, floor)
+
+
+def data_lines(path) -> np.ndarray:
+    """The file line number of every data row read_csv returns, in order (to name rows in messages)."""
+    return np.array([lineno for lineno, _ in read_table(Path(path), "dp [bar],Q [L/min]")[3]], dtype=int)
+
+
+def local_spikes(y, sigma_floor: float, window: int = 11, k: float = OUTLIER_SIGMAS) -> np.ndarray:
+    """Indices of samples of a time series more than k sigmas from the median of the `window` samples around them,
+    sigma the window's own robust spread (1.4826 MAD) but at least `sigma_floor` (the sensor noise): a Hampel
+    filter. A spike stands out; a step, a kink or a fast ramp moves the local median and widens the local spread
+    with it, so it does not."""
+    y = np.asarray(y, float)
+    if np.isfinite(y).sum() < window:
+        return np.array([], dtype=int)
+    half = window // 2
+    padded = np.pad(y, half, mode="edge")
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN window (missing samples): no verdict there
+        windows = np.lib.stride_tricks.sliding_window_view(padded, window)
+        local = np.nanmedian(windows, axis=1)
+        spread = 1.4826 * np.nanmedian(np.abs(windows - local[:, None]), axis=1)
+        return np.flatnonzero(np.abs(y - local) > k * np.fmax(spread, sigma_floor))

@@ -48,7 +48,7 @@ import numpy as np
 import yaml
 
 from dcsim.core.component import nearest
-from dcsim.io.csvdata import DataError, column_values, convert, metadata, read_table
+from dcsim.io.csvdata import DataError, column_values, convert, local_spikes, metadata, read_table
 from dcsim.foundations.units import UnitError, display_unit, same_dimension, to_si
 
 
@@ -188,7 +188,28 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
         meas[c], file_units[c] = rec.column(c, si, kind="measurement", nan_ok=allow_missing)
         units[c] = si
     noise, source = _noise_levels(rec, t, meas, meas_spec, units)
+    refuse_spikes(path, header, names, body, meas, noise, source)
     return MeasuredData(path, t, inp, meas, units, file_units, noise, source, comment_text, spec, rec.notes, side)
+
+
+# A record compares ~1e4 samples: at 6 sigma Gaussian noise raises a false alarm in about one record of 10^4; a bad
+# reading (a spike, a dropped digit) is tens of sigma off
+SPIKE_SIGMAS = 6.0
+
+
+def refuse_spikes(path, header, names, body, meas: dict, noise: dict, source: dict):
+    """A sample far from the median of its neighbours (more than SPIKE_SIGMAS sensor sigmas, or of the local
+    spread where the signal moves) is a bad reading, not dynamics: refused with its line, since the fits of the
+    diagnosis would bend every parameter towards it."""
+    for name, y in meas.items():
+        bad = local_spikes(y, noise[name], k=SPIKE_SIGMAS)
+        if bad.size:
+            col = names.index(name)
+            shown = ", ".join(f"line {body[i][0]} ({body[i][1][col].strip()})" for i in bad[:5])
+            raise DataError(f"{path}: column '{name} [{header[col][1]}]': {bad.size} sample(s) more than "
+                            f"{SPIKE_SIGMAS:g} sigmas (of the local spread, at least the {source[name]} sensor noise) "
+                            f"from the median of their neighbours: {shown}{' ...' if bad.size > 5 else ''}; fix or "
+                            f"empty those cells (an empty cell is left out with --allow-missing)")
 
 
 def _warn_the_caller(msg: str):

@@ -15,8 +15,9 @@ from dcsim.components.mechanical.planar_chain import (Actuator, ChainGeometry, C
 from dcsim.foundations.resources import shipped
 from dcsim.foundations.units import to_si
 from dcsim.foundations.yamlfile import load_yaml
+from dcsim.io.sourced import strip_sources
 
-__all__ = ["DEFAULT_YAML", "MechanicsError", "load_mechanics", "mechanics_from_mapping"]
+__all__ = ["DEFAULT_YAML", "MechanicsError", "load_mechanics", "mechanics_from_mapping", "mechanics_mapping"]
 
 DEFAULT_YAML = shipped("models/excavator_mechanics.yaml")
 
@@ -89,6 +90,11 @@ def mechanics_from_mapping(data: dict, source: str = "mechanics") -> ExcavatorMe
 
 def load_mechanics(path: str | Path = DEFAULT_YAML) -> ExcavatorMechanics:
     """Read a mechanics YAML; a top-level 'mechanics:' key is accepted so the file can be included in a machine YAML."""
+    return mechanics_from_mapping(mechanics_mapping(path)[0], source=str(path))
+
+
+def mechanics_mapping(path: str | Path = DEFAULT_YAML) -> tuple[dict, dict]:
+    """(the plain mechanics mapping, {key path: Source}) of a mechanics YAML ({value, source} leaves stripped)."""
     data = load_yaml(path, MechanicsError)
-    data = data.get("mechanics", data)
-    return mechanics_from_mapping(data, source=str(path))
+    data, sources = strip_sources(data.get("mechanics", data), error=MechanicsError)
+    return data, sources

@@ -20,12 +20,14 @@ from pathlib import Path
 from dcsim.components import COMPONENT_TYPES
 from dcsim.components.fluid import Fluid
 from dcsim.core.component import ModelError, System, nearest
+from dcsim.core.nodes import repeated_ports
 from dcsim.foundations.units import UnitError, to_si
 from dcsim.foundations.yamlfile import load_yaml as read_yaml_file
 from dcsim.io.mechanics import load_mechanics
+from dcsim.io.sourced import parse_source, strip_sources
 
 MODEL_KEYS = ("name", "description", "fluid", "include", "components", "connections", "design", "run", "notes",
-              "builder", "sizing")
+              "builder", "sizing", "sources")
 FLUID_KEYS = {"beta": "Pa", "rho": "kg/m3", "T": "K", "nu_40": "m2/s", "nu_100": "m2/s"}
 # options a model YAML names a file for, which io reads into the object the component takes: (type, option) -> reader
 FILE_OPTIONS = {("PlanarLinkage", "mechanics"): load_mechanics}
@@ -68,14 +70,22 @@ def parse_fluid(raw, where: str) -> Fluid:
 def merged_model_dict(path) -> tuple[dict, Path]:
     """The model mapping with its includes merged in (included first, the file's own entries win)."""
     path = Path(path)
-    data = load_yaml(path)
+    data, sources = strip_sources(load_yaml(path), error=YamlError)  # {value, source}: see io/sourced.py
     for key in data:
         if key not in MODEL_KEYS and "builder" not in data:  # a builder validates its own sections
             raise YamlError(f"{path}: unknown top-level key '{key}'{nearest(key, MODEL_KEYS)}; valid: "
                             f"{', '.join(MODEL_KEYS)}")
+    section_types = {"components": dict, "connections": list, "design": dict, "include": list, "run": dict,
+                     "fluid": dict}
+    for key, kind in section_types.items():  # a section of the wrong type would fail later, far from its cause
+        if data.get(key) is not None and not isinstance(data[key], kind):
+            example = "name: {type: ..., ...}" if kind is dict else "- ..."
+            raise YamlError(f"{path}: {key}: expected a {'mapping' if kind is dict else 'list'} ({example}), got "
+                            f"a {type(data[key]).__name__}")
     merged = {"components": {}, "connections": [], "design": {}}
     for inc in data.get("include") or []:
         sub, _ = merged_model_dict(path.parent / inc)
+        sources = {**sub.pop("_sources", {}), **sources}
         merged["components"].update(sub.get("components") or {})
         merged["connections"] += sub.get("connections") or []
         merged["design"].update(sub.get("design") or {})
@@ -93,6 +103,9 @@ def merged_model_dict(path) -> tuple[dict, Path]:
         if k not in ("components", "connections", "design", "include"):
             merged[k] = v
     merged["_base"] = str(path.parent)
+    merged["_sources"] = sources
+    for pattern, node in (data.get("sources") or {}).items():  # parameters no value above sets
+        merged["_sources"][f"sources.{pattern}"] = parse_source(node, f"{path}: sources.{pattern}", YamlError)
     return merged, path
 
 
@@ -148,6 +161,9 @@ def build_system(data: dict, path: Path, overrides: dict | None = None) -> Syste
         if not isinstance(conn, list) or len(conn) < 2:
             raise YamlError(f"{path}: connections[{i}]: expected a list of at least two port names, got {conn!r}")
         system.connect(*conn)
+    repeated = repeated_ports(data.get("connections") or [])
+    if repeated:  # one node is one list: merge the lists into one if they are one node
+        raise YamlError(f"{path}: {'; '.join(repeated)} (one node is one list; merge them if they are one node)")
     mark_design(system, data.get("design"), path)
     return system
 

@@ -7,6 +7,7 @@ import numpy as np
 
 # the one JSON writer (NaN -> null), kept importable from here for the sizing outputs
 from dcsim.foundations.jsonfile import write_json
+from dcsim.solve.cavitation import cavitation_report
 
 
 def summary_dict(sol, model_source: str, cycle_source: str) -> dict:
@@ -26,19 +27,27 @@ def summary_dict(sol, model_source: str, cycle_source: str) -> dict:
             "residual": led["residual"],
             "closure_rel": led["closure_rel"],
         },
+        "cavitation": cavitation_report(sol),  # lowest absolute pressure of every oil volume, and onset
     }
 
 
-def write_run(sol, out_dir, model_source: str, cycle_source: str, plots=True) -> dict:
-    """Write the standard outputs of one run into out_dir; returns the summary."""
+def write_run(sol, out_dir, model_source: str, cycle_source: str, plots=True, status: str = "complete",
+              error: str | None = None) -> dict:
+    """Write the standard outputs of one run into out_dir; returns the summary.
+
+    summary.json says "status": "writing" until every file is written, then `status` ('complete', or 'failed' /
+    'interrupted' for a partial solution, with `error`): a file cut short never claims to be complete."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    sol.to_csv(out / "timeseries.csv")
-    summary = summary_dict(sol, model_source, cycle_source)
+    summary = {"status": "writing", **summary_dict(sol, model_source, cycle_source)}
+    if error:
+        summary["error"] = error
     write_json(out / "summary.json", summary)
+    sol.to_csv(out / "timeseries.csv")
     if plots:
         from dcsim.plots.standard import standard_plots
 
-        summary["plots"] = [str(p) for p in standard_plots(sol, out)]
-        write_json(out / "summary.json", summary)
+        summary["plots"] = [Path(p).name for p in standard_plots(sol, out)]  # beside summary.json
+    summary["status"] = status
+    write_json(out / "summary.json", summary)
     return summary

@@ -4,7 +4,8 @@ Measured (ISO 4411) dp(Q) curves are described by polynomials of the flow, per d
     normal direction A_E -> B_E (spring loaded poppet):   dp = p_open + a1 Q + a2 Q^2   for Q > 0
     reverse direction B_E -> A_E (poppet pilot-opened):   dp = b1 Q + b2 Q^2            for Q >= 0
 Q and dp are magnitudes [m3/s, Pa]; coefficients are kept non-negative (a1, a2, b1, b2 >= 0) so that each curve
-rises monotonically and has a unique inverse. Coefficients are interpolated linearly in T and clipped outside.
+rises monotonically and has a unique inverse. Coefficients are interpolated linearly in T and clipped outside; a
+file that names its oil (`oil:`) is read at the viscosity-equivalent temperature (dcsim.losses.oil).
 
 For the DAE the inverse is given in closed form, smooth, for numpy and CasADi:
     flow_normal(dp)  = step(y) * 2 y+ / (a1 + sqrt(a1^2 + 4 a2 y+)),  y = dp - p_open,  y+ = smooth_pos(y, w)
@@ -29,6 +30,7 @@ import numpy as np
 from dcsim.core.smooth import smooth_pos, smooth_step, sqrt
 from dcsim.foundations.units import to_si
 from dcsim.foundations.yamlfile import load_yaml
+from dcsim.losses.oil import MapOil
 
 OPEN_WIDTH = 0.05e5  # Pa
 REG_WIDTH = 100.0  # Pa
@@ -50,6 +52,7 @@ class CheckValveCurve:
     open_width: float = OPEN_WIDTH
     reg_width: float = REG_WIDTH
     source: str = ""
+    oil: MapOil | None = None  # the oil it was measured with (dcsim.losses.oil), None: the model's own oil
 
     def __post_init__(self):
         self.temperatures = np.atleast_1d(np.asarray(self.temperatures, float))
@@ -88,4 +91,5 @@ class CheckValveCurve:
         coef = {n: [to_si(x, COEFFICIENT_UNITS[n][0]) for x in d[n]] for n in COEFFICIENTS}
         return cls(temperatures=[to_si(T, "K") for T in d["temperatures"]], **coef,
                    open_width=to_si(d.get("open_width", OPEN_WIDTH), "Pa"),
-                   reg_width=to_si(d.get("reg_width", REG_WIDTH), "Pa"), source=str(d.get("source", "")))
+                   reg_width=to_si(d.get("reg_width", REG_WIDTH), "Pa"), source=str(d.get("source", "")),
+                   oil=MapOil.from_mapping(d.get("oil"), str(path)))

@@ -36,7 +36,9 @@ Basis: which and why
     The model values are finally passed through smooth_pos(., floor) so that a loss is never negative (the
     polynomial can dip a little below zero near dp = 0); the floor widths are ~1e-3 of Q_ref and M_ref.
 
-Temperature: one K per measured temperature, linearly interpolated in T and clipped outside the range.
+Temperature: one K per measured temperature, linearly interpolated in T and clipped outside the range. The file
+may name the oil it was measured with (`oil:`); a model then reads the map at the temperature where that oil has
+the model fluid's viscosity (dcsim.losses.oil.map_temperature).
 
 Scaling to another size (scaled()): the idea of geometric similarity with the linear scale
 lambda = (V_new / V_ref)^(1/3) is Ivantysyn & Ivantysynova's (Hydrostatic Pumps and Motors, scaling laws); the
@@ -60,6 +62,7 @@ import numpy as np
 from dcsim.core.smooth import smooth_abs, smooth_pos, sqrt
 from dcsim.foundations.units import to_si
 from dcsim.foundations.yamlfile import load_yaml
+from dcsim.losses.oil import MapOil
 
 EPS_WIDTH = 0.05  # smoothing of |eps|: 5 % of full displacement, half the smallest setting an ISO 4409 grid holds
 DP_WIDTH = 5e5  # Pa, smoothing of |dp| (5 bar, a quarter of the lowest usual test pressure)
@@ -95,6 +98,7 @@ class PumpLossMap:
     floor_Q: float | None = None  # m3/s, default FLOOR * Q_ref
     floor_M: float | None = None  # Nm, default FLOOR * M_ref
     source: str = ""
+    oil: MapOil | None = None  # the oil it was measured with (dcsim.losses.oil), None: the model's own oil
 
     def __post_init__(self):
         self.temperatures = np.atleast_1d(np.asarray(self.temperatures, float))
@@ -181,7 +185,7 @@ class PumpLossMap:
                    eps_width=float(d.get("eps_width", EPS_WIDTH)), dp_width=to_si(d.get("dp_width", DP_WIDTH), "Pa"),
                    floor_Q=to_si(d["floor_Q"], "m3/s") if "floor_Q" in d else None,
                    floor_M=to_si(d["floor_M"], "N*m") if "floor_M" in d else None,
-                   source=str(d.get("source", "")))
+                   source=str(d.get("source", "")), oil=MapOil.from_mapping(d.get("oil"), str(path)))
 
 
 def loss_power(Q_S, M_S, dp, omega, dp_width: float = 1e3):

@@ -27,28 +27,39 @@ from dcsim.core.component import System, nearest
 from dcsim.cycles.cycle import Cycle
 from dcsim.cycles.signals import Constant, Samples, parse_signal
 from dcsim.foundations.units import to_si
-from dcsim.io.mechanics import load_mechanics
+from dcsim.io.mechanics import mechanics_from_mapping, mechanics_mapping
 from dcsim.io.model_yaml import YamlError, parse_fluid
 from dcsim.losses.friction import StribeckParams
 from dcsim.machines.common import make_component, resolve_paths
 from dcsim.machines.ls_builder import build_ls
+from dcsim.machines.params import fuel_params, get_path, group_components, mechanics_params, set_path
 from dcsim.machines.task_space import LEVEL_SHOVEL, RedundancyRule, inverse_kinematics, lift_path
 
 SECTIONS = ("name", "description", "builder", "mechanics", "fluid", "engine", "drives", "cylinder", "lines", "dc", "ls",
-            "fuel", "run", "notes", "_base", "components", "connections", "design", "include", "sizing")
+            "fuel", "run", "notes", "_base", "components", "connections", "design", "include", "sizing",
+            "sources", "_sources")
 
 
 class Excavator:
     """The machine description shared by its DC and LS systems."""
 
-    def __init__(self, data: dict, path: Path):
+    def __init__(self, data: dict, path: Path, machine_overrides: dict | None = None):
         self.path = Path(path)
         self.base = Path(data["_base"])
         for key in data:
             if key not in SECTIONS:
                 raise YamlError(f"{path}: unknown top-level key '{key}'{nearest(key, SECTIONS)}")
         self.data = data
-        self.mech = load_mechanics(self.base / data.get("mechanics", "excavator_mechanics.yaml"))
+        mech_file = self.base / data.get("mechanics", "excavator_mechanics.yaml")
+        raw, sources = mechanics_mapping(mech_file)
+        self.mech_sources = {f"mechanics.{k}": v for k, v in sources.items()}
+        # machine-level values set by Model.set (mech.*, SI) replace the file's before the chain is built
+        self.machine_overrides = dict(machine_overrides or {})
+        by_name = {mp.name: mp for mp in mechanics_params(raw)}
+        for name, value in self.machine_overrides.items():
+            set_path(raw, by_name[name].yaml_path[len("mechanics."):], value)
+        self.mech_raw = raw
+        self.mech = mechanics_from_mapping(raw, str(mech_file))
         self.fluid: Fluid = parse_fluid(data.get("fluid"), f"{path}: fluid")
         self.n_engine = to_si(data.get("engine", {}).get("n", "1800 rpm"), "rad/s")
         drives = data.get("drives") or {}
@@ -122,7 +133,41 @@ class Excavator:
         system.add(make_component("PlanarLinkage", "arm", {"mechanics": self.mech, **self.data.get("arm", {})},
                                   f"{self.path}: mechanics"))
         system.add(make_component("Tank", "tank", {}, f"{self.path}"))
+        for group in group_components(self.machine_parameters(), self.machine_values()):
+            system.add(group)  # mech.*, fuel.*: machine-level parameters (machines/params.py)
         return system
+
+    # ------------------------------------------------------------------------------------ machine-level parameters
+    def machine_parameters(self):
+        """The machine-level parameters (mechanics and fuel constants) as MachineParam (machines/params.py)."""
+        fuel = self.data.get("fuel") or {}
+        return mechanics_params(self.mech_raw) + [mp for mp in fuel_params() if mp.name[5:] in fuel]
+
+    def machine_values(self) -> dict[str, float]:
+        out = {}
+        for mp in self.machine_parameters():
+            source = {"mechanics": self.mech_raw, "fuel": self.data.get("fuel")}[mp.yaml_path.split(".")[0]]
+            raw = get_path(source, mp.yaml_path.split(".", 1)[1])
+            try:
+                out[mp.name] = to_si(raw, mp.unit)
+            except ValueError as exc:
+                raise YamlError(f"{self.path}: {mp.yaml_path}: {exc}") from None
+        return out
+
+    def owns(self, key: str) -> bool:
+        return key.startswith(("mech.", "fuel.")) and any(mp.name == key for mp in self.machine_parameters())
+
+    def with_parameter(self, key: str, value) -> "Excavator":
+        """This machine with one machine-level parameter changed: the fuel constants in place, a mechanics value
+        by a new machine (its chain, controller gains and start pressures follow)."""
+        mp = next(mp for mp in self.machine_parameters() if mp.name == key)
+        si = to_si(value, mp.unit)
+        if key.startswith("fuel."):
+            self.data["fuel"][key[5:]] = si
+            return self
+        if si == self.machine_values()[key]:
+            return self
+        return Excavator(self.data, self.path, {**self.machine_overrides, key: si})
 
     def reflected_mass(self, i: int) -> float:
         """Effective mass seen by cylinder i at the start pose, 1 / (L_q M^-1 L_q^T)_ii (pairs counted apart)."""
@@ -139,13 +184,15 @@ class Excavator:
         zeta = ctrl_cfg.pop("zeta", 0.3)
         for i, name in enumerate(self.mech.actuator_names):
             drive = self.drives[name]
-            pump_values = {**resolve_paths(cfg.get("pump"), self.base), "V_max": drive["V_max"]}
+            # the fluid is the one source of the oil's state: every loss map is read at its T and viscosity
+            oil = self.fluid_defaults(("T", "mu", "rho"))
+            pump_values = {**oil, **resolve_paths(cfg.get("pump"), self.base), "V_max": drive["V_max"]}
             pA0, pB0, _ = self.static_pressures(i, 20e5)
             port_volume = to_si((cfg.get("unit") or {}).get("port_volume", "0.2 L"), "m3")
             volumes = {f"volume_{s}": {"V": port_volume, "beta": self.fluid.beta, "p0": p0}
                        for s, p0 in (("a", pA0), ("b", pB0))}
             system.add(ServoPumpUnit(f"{name}_unit", pump=pump_values, **volumes,
-                                     check_valve=resolve_paths(cfg.get("check_valve"), self.base),
+                                     check_valve={**oil, **resolve_paths(cfg.get("check_valve"), self.base)},
                                      relief=resolve_paths(cfg.get("relief") or {"p_set": "350 bar"}, self.base)))
             cyl, x0 = self.add_cylinder(system, i, name, "dc")
             size = self.mech.cylinders[i]

@@ -22,7 +22,7 @@ def build_ls(machine) -> System:
     # start near the held state: low sides at tank pressure, the pump a margin above the highest held load
     p_loads = [max(machine.static_pressures(i, 1e5)[:2]) for i in range(len(names))]
     margin = to_si((cfg.get("pump") or {}).get("dp_margin", "20 bar"), "Pa")
-    pump = {**machine.fluid_defaults(("beta",)), "p0": max(p_loads) + margin,
+    pump = {**machine.fluid_defaults(("beta", "T", "mu", "rho")), "p0": max(p_loads) + margin,
             **resolve_paths(cfg.get("pump"), machine.base)}
     system.add(make_component("LSPump", "ls_pump", pump, f"{where}.pump"))
     system.add(make_component("LSNetwork", "ls_net", {"n": len(names)}, f"{where}"))
@@ -60,7 +60,8 @@ def build_ls(machine) -> System:
         # anti-cavitation (make-up) check valves from tank into each chamber, as in every mobile valve block:
         # an overrunning or sinking load must not pull a chamber below tank pressure
         for side in ("A", "B"):
-            ac = system.add(make_component("PilotCheckValve", f"{name}_ac_{side.lower()}", {"p_open": 0.3e5},
+            ac = system.add(make_component("PilotCheckValve", f"{name}_ac_{side.lower()}",
+                                           {**machine.fluid_defaults(("T", "mu", "rho")), "p_open": 0.3e5},
                                   f"{where}.anti_cavitation"))
             system.connect("tank.A", f"{ac.name}.A", f"{ac.name}.X")
             system.connect(f"{ac.name}.B", f"{name}_cyl.{side}")

@@ -80,6 +80,7 @@ def sankey_plot(ledger: dict, path=None, title="Energy flow", min_share=0.003, m
     for text in diagrams[0].texts:
         text.set_fontsize(9)
         text.set_bbox({"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0})
+    place_labels(fig, ax, diagrams[0], orients)
     ax.set_title(f"{title}\nenergies over the cycle; ledger closure {ledger['closure_rel']:.1e}")
     axes_log = logging.getLogger("matplotlib.axes._base")
     level = axes_log.level
@@ -89,6 +90,40 @@ def sankey_plot(ledger: dict, path=None, title="Energy flow", min_share=0.003, m
         return finish(fig, path, dpi=100)
     finally:
         axes_log.setLevel(level)
+
+
+def place_labels(fig, ax, diagram, orients, step=0.04, tries=60):
+    """Move each label off its arrow: beyond the tip (left of an input, right of an output, below a loss, above
+    the stored energy), then further out while it still covers the diagram or a label placed before it."""
+    away = {0: None, -1: (0.0, -1.0), 1: (0.0, 1.0)}
+    align = {-1: ("center", "top"), 1: ("center", "bottom")}
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    size = max(x1 - x0, y1 - y0)
+    patch = diagram.patch
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    placed = []
+    for k, (text, tip, orient) in enumerate(zip(diagram.texts, diagram.tips, orients)):
+        if not text.get_text():
+            continue
+        direction = away[orient] or ((-1.0, 0.0) if diagram.flows[k] > 0 else (1.0, 0.0))  # input / output
+        ha, va = align.get(orient, ("right" if direction[0] < 0 else "left", "center"))
+        text.set_ha(ha), text.set_va(va)
+        x, y = tip[0] + 0.5 * step * size * direction[0], tip[1] + 0.5 * step * size * direction[1]
+        for _ in range(tries):
+            text.set_position((x, y))
+            box = text.get_window_extent(renderer).expanded(1.04, 1.08)
+            data_box = box.transformed(ax.transData.inverted())
+            if not patch.get_path().intersects_bbox(data_box, filled=True) and not any(box.overlaps(b) for b in placed):
+                break
+            x, y = x + step * size * direction[0], y + step * size * direction[1]
+        if abs(x - tip[0]) + abs(y - tip[1]) > step * size:  # moved out: a thin leader back to its arrow
+            ax.plot([tip[0], x], [tip[1], y], lw=0.6, color="0.55", zorder=0)
+        placed.append(text.get_window_extent(renderer).expanded(1.04, 1.08))
+    boxes = [t.get_window_extent(renderer).transformed(ax.transData.inverted()) for t in diagram.texts if t.get_text()]
+    if boxes:  # the limits grow to hold the moved labels
+        ax.set_xlim(min([x0] + [b.x0 for b in boxes]), max([x1] + [b.x1 for b in boxes]))
+        ax.set_ylim(min([y0] + [b.y0 for b in boxes]), max([y1] + [b.y1 for b in boxes]))
 
 
 def plot_sankey(sol, path=None, title=None):

@@ -1,25 +1,54 @@
 """Plots of the low-pressure source sizing: the Pareto front and the line pressure, collocation against IDAS."""
 from __future__ import annotations
 
+import textwrap
+
 from dcsim.plots import finish, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def accumulator_litres(entry) -> float | None:
+    """The entry's accumulator volume [L], None when it has none (a failed point may carry no design)."""
+    params = entry.get("params") or {}
+    v = next((v for k, v in params.items() if k.endswith(".V0")), None)
+    return None if v is None else v * 1e3
+
+
 def plot_pareto(front, path=None):
+    """The losses against the accumulator size, one point per weight; a weight whose optimisation failed is
+    marked (a red cross at its last iterate, or listed under the axis when it has none), never left out."""
     ok = [e for e in front if e.get("success")]
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    V = [next(v for k, v in e["params"].items() if k.endswith(".V0")) * 1e3 for e in ok]
+    failed = [e for e in front if not e.get("success")]
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    V = [accumulator_litres(e) for e in ok]
     E = [e["loss_J"] / 1e3 for e in ok]
-    ax.plot(V, E, "o-")
+    if ok:
+        ax.plot(V, E, "o-", label="optimum (IPOPT converged, IDAS confirmed)")
     for e, v, l in zip(ok, V, E):
         ax.annotate(f"w = {e['weight_J_per_L']:g} J/L", (v, l), textcoords="offset points", xytext=(5, 5), fontsize=8)
+    drawn = [e for e in failed if accumulator_litres(e) is not None and e.get("loss_J") is not None]
+    if drawn:
+        ax.plot([accumulator_litres(e) for e in drawn], [e["loss_J"] / 1e3 for e in drawn], "x", color="tab:red",
+                ms=9, mew=2, label="failed: last iterate, not an optimum")
+        for e in drawn:
+            ax.annotate(f"w = {e['weight_J_per_L']:g} J/L: {e.get('ipopt_status', 'failed')}",
+                        (accumulator_litres(e), e["loss_J"] / 1e3), textcoords="offset points", xytext=(-6, -12),
+                        fontsize=7, color="tab:red", ha="right")
+    unplaced = [e for e in failed if e not in drawn]
+    if unplaced:
+        text = "; ".join(f"w = {e['weight_J_per_L']:g} J/L {e.get('ipopt_status', 'failed')}" for e in unplaced)
+        fig.text(0.01, 0.01, "\n".join(textwrap.wrap(f"failed, no design to draw: {text}", 95)), fontsize=7,
+                 color="tab:red", va="bottom")
     ax.set_xlabel("accumulator nominal volume [L]")
     ax.set_ylabel("charge pump + low-pressure relief losses [kJ]")
-    ax.set_title("Pareto front of the low-pressure source")
+    ax.set_title(f"Pareto front of the low-pressure source\n{len(ok)} of {len(front)} weights solved", fontsize=10)
+    ax.margins(0.18)  # room for the point labels
     ax.grid(True, alpha=0.3)
-    fig.tight_layout()
+    if ok or drawn:
+        ax.legend(fontsize=8, loc="best")
+    fig.tight_layout(rect=(0, 0.06 if unplaced else 0, 1, 1))
     return finish(fig, path)
 
 

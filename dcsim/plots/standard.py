@@ -3,8 +3,9 @@ and the energy flow (Sankey) from the ledger. `sol` is anything that reads like 
 dae, ledger()).
 
 Each plot_* function returns the Figure when called without a path (Jupyter) and writes a PNG when given one.
-Series that repeat another one (the same pressure on both ends of a short line, the same flow seen from the two
-components of a node) are drawn once and named together in the legend ('cyl.A.Q = -line_a.B.Q').
+Pressures, flows and motion come one panel per drive with physical names (plots/drives.py): a quantity seen
+from two components (a pump port and the hose on it) is drawn once, under the more telling name. Explicit `names`
+are drawn in one plot under their dotted names, repeats named together ('cyl.A.Q = -line_a.B.Q').
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from dcsim.foundations.units import to_display  # noqa: E402
+from dcsim.plots.drives import cylinder_positions, group_by_drive, reference_of  # noqa: E402
 from dcsim.plots.sankey import plot_sankey, pretty  # noqa: E402
 
 MAX_SERIES = 16
@@ -102,21 +104,86 @@ def power_names(sol):
     return [n for n in sol.dae.y_names if ".P_in_" in n or ".P_out_" in n]
 
 
-def plot_pressures(sol, names=None, path=None, title="Pressures"):
-    """Pressures over time [bar]; default: every pressure that is a state (chambers, lines, accumulator).
+def drive_axes(n: int, width=6.4, height=2.7):
+    """A grid of n panels (one column up to three, else two), the unused ones hidden."""
+    ncols = 1 if n <= 3 else 2
+    nrows = -(-n // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width * ncols, height * nrows + 0.9), squeeze=False,
+                             sharex=True)
+    flat = list(axes.ravel())
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    for ax in flat[max(0, n - ncols):n]:  # the lowest panel of each column carries the time axis
+        ax.set_xlabel("time [s]")
+        ax.xaxis.set_tick_params(labelbottom=True)
+    return fig, flat[:n]
 
-    Curves that coincide (a chamber and the short hose to it) are drawn once and named together."""
-    return plot_group(sol, names or pressure_names(sol), path, title, "pressure")
+
+def distinct_colours(n: int):
+    cmap = plt.get_cmap("tab10" if n <= 10 else "tab20")
+    return [cmap(k % cmap.N) for k in range(n)]
 
 
-def plot_flows(sol, names=None, path=None, title="Flows (positive into the named component's port)"):
-    """Flows over time [L/min]; default: every port flow that changes (repeats merged)."""
-    return plot_group(sol, names or flow_names(sol), path, title, "flow")
+def plot_by_drive(sol, names, path=None, title="", quantity=""):
+    """Variables of one unit, one panel per drive (and one for the common circuit), physical names, distinct
+    colours and the legend inside each panel; None when there is nothing to draw."""
+    groups = group_by_drive(sol, names)
+    if not groups:
+        return None
+    unit = to_display(np.zeros(1), sol.unit(names[0]))[1]
+    fig, axes = drive_axes(len(groups))
+    for ax, (drive, series) in zip(axes, groups.items()):
+        for colour, (label, v) in zip(distinct_colours(len(series)), series):
+            ax.plot(sol.t, to_display(v, sol.unit(names[0]))[0], color=colour, lw=1.2, label=label)
+        ax.set_title(drive, fontsize=10)
+        ax.set_ylabel(f"{quantity} [{unit}]".strip())
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best", framealpha=0.85, ncol=2 if len(series) > 5 else 1)
+    fig.suptitle(f"{sol.dae.name}: {title}")
+    fig.tight_layout()
+    return finish(fig, path, dpi=100)
 
 
-def plot_motion(sol, names=None, path=None, title="Positions and references"):
-    """Positions and position references over time [m]."""
-    return plot_group(sol, names or motion_names(sol), path, title, "position")
+def plot_pressures(sol, names=None, path=None, title="pressures"):
+    """Pressures over time [bar], one panel per drive; default: every pressure that is a state (chambers, lines,
+    accumulator). Given `names`, those in one plot under their dotted names."""
+    if names:
+        return plot_group(sol, names, path, title, "pressure")
+    return plot_by_drive(sol, pressure_names(sol), path, title, "pressure")
+
+
+def plot_flows(sol, names=None, path=None, title="flows (positive into the named port)"):
+    """Flows over time [L/min], one panel per drive; default: every port flow that changes, each quantity once.
+    Given `names`, those in one plot under their dotted names."""
+    if names:
+        return plot_group(sol, names, path, title, "flow")
+    return plot_by_drive(sol, flow_names(sol), path, title, "flow")
+
+
+def plot_motion(sol, names=None, path=None, title="rod positions against their references"):
+    """Each cylinder's rod position against its reference [mm], one panel per drive: the controller's x_ref, or
+    for an open-loop (LS) drive its velocity command integrated from the start position. Given `names`, those."""
+    if names:
+        return plot_group(sol, names, path, title, "position")
+    drives = cylinder_positions(sol)
+    if not drives:
+        return plot_group(sol, motion_names(sol), path, title, "position")
+    fig, axes = drive_axes(len(drives))
+    for ax, (drive, name) in zip(axes, drives):
+        x = np.asarray(sol[name], dtype=float)
+        ref, how = reference_of(sol, drive, x, single=len(drives) == 1)
+        ax.plot(sol.t, 1e3 * x, color="tab:blue", lw=1.4, label="position")
+        heading = drive
+        if ref is not None:
+            ax.plot(sol.t, 1e3 * ref, "--", color="black", lw=1.0, label=f"reference ({how})")
+            heading += f": largest |error| {1e3 * np.max(np.abs(x - ref)):.2f} mm"
+        ax.set_title(heading, fontsize=10)
+        ax.set_ylabel("rod position [mm]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best", framealpha=0.85)
+    fig.suptitle(f"{sol.dae.name}: {title}")
+    fig.tight_layout()
+    return finish(fig, path, dpi=100)
 
 
 def plot_power_terms(sol, names=None, path=None, title="Power in and out of the hydraulic system"):
@@ -156,7 +223,7 @@ def plot_powers(sol, path=None, title=None):
 def standard_plots(sol, out: Path) -> list[Path]:
     out = Path(out)
     made = [
-        plot_pressures(sol, path=out / "pressures.png", title="Pressures (states)"),
+        plot_pressures(sol, path=out / "pressures.png"),
         plot_flows(sol, path=out / "flows.png"),
         plot_motion(sol, path=out / "motion.png"),
         plot_power_terms(sol, path=out / "power.png"),

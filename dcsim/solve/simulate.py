@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import signal
 import sys
 import time as _time
 from dataclasses import dataclass
@@ -20,6 +21,9 @@ import casadi as cs
 import numpy as np
 
 from dcsim.core.assembly import DAE
+from dcsim.foundations import interrupts
+from dcsim.solve import compiled
+from dcsim.solve.smooth import SmoothIntegrators, evaluate_map, output_map, segments
 from dcsim.solve.solution import Solution
 
 
@@ -29,6 +33,10 @@ class SimulationError(RuntimeError):
     def __init__(self, message, partial: Solution | None = None):
         super().__init__(message)
         self.partial = partial
+
+
+class SteadyStartError(SimulationError):
+    """The steady-state start found no equilibrium (nothing was integrated yet)."""
 
 
 @dataclass
@@ -42,9 +50,26 @@ class SolverOptions:
     # excavator lift that takes 2.7x fewer steps with V_S unchanged to 1e-4, but the algebraics between steps (the
     # flows and powers written out) are about 10x less accurate, so the accurate test is the default
     algebraic_error_test: bool = True
+    # "spline": the inputs as a C2 spline of time inside the DAE (solve/inputs.py; no restart at output points);
+    # "linear": piecewise linear between output points, IDAS restarted at each (the path before issue 14)
+    inputs: str = "spline"
+    compile: bool = True  # the DAE functions compiled to C through the on-disk cache (solve/compiled.py)
 
     def key(self):
-        return (self.rtol, self.atol, self.max_step, self.max_num_steps, self.algebraic_error_test)
+        return (self.rtol, self.atol, self.max_step, self.max_num_steps, self.algebraic_error_test, self.inputs,
+                self.compile)
+
+
+def command_line_tolerances() -> dict:
+    """--rtol / --atol of the running command (cli/common.py hands them on as DCSIM_RTOL, DCSIM_ATOL, so that
+    worker processes get them too); they take precedence over the model file's run: settings."""
+    return {key: float(os.environ[name]) for key, name in (("rtol", "DCSIM_RTOL"), ("atol", "DCSIM_ATOL"))
+            if os.environ.get(name)}
+
+
+def per_variant(value, variant):
+    """A run setting given per system variant ({dc: false, ls: true}) or once for all."""
+    return bool(value.get(variant, True)) if isinstance(value, dict) else bool(value)
 
 
 class Simulator:
@@ -56,6 +81,9 @@ class Simulator:
         self._ic = None
         self._steady = None
         self._out_maps: dict = {}
+        self._smooth = SmoothIntegrators(dae)
+        self._starts: dict = {}  # (parameters, t0, inputs at t0, x0, steady) -> (xs, zs): a repeated run's start
+        self.last_spline = None  # the SplineRun of the last run (None: piecewise-linear inputs)
 
     # ------------------------------------------------------------------------------- functions
     def integrator(self, dt: float, n: int, opts: SolverOptions) -> cs.Function:
@@ -78,7 +106,7 @@ class Simulator:
             params = cs.vertcat(s["t"], s["xs"], s["u2"], s["p"])
             self._ic = cs.rootfinder("ic", "newton", {"x": s["zs"], "p": params, "g": s["alg"]},
                                      {"abstol": 1e-10, "max_iter": 100, "error_on_fail": False})
-            self._ic_ls = _least_squares_solver(s["zs"], params, s["alg"])
+            self._ic_ls = _Lazy(lambda: _least_squares_solver(s["zs"], params, s["alg"]))
             self._ic_res = _relative_residual("ic_res", s["zs"], params, s["alg"])
         return self._ic
 
@@ -98,14 +126,15 @@ class Simulator:
             ode, alg = cs.substitute([s["ode"], s["alg"]], [s["xs"]], [cs.vertcat(*xs_full)])
             unknowns = cs.vertcat(xf, s["zs"])
             params = cs.vertcat(s["t"], xx, s["u2"], s["p"])
-            res = cs.vertcat(ode[free], alg)
+            res = cs.vertcat(*[ode[i] for i in free], alg)  # (ode[[]] is 1x0 and would add a structural 0 row)
             plain = cs.rootfinder("steady", "newton", {"x": unknowns, "p": params, "g": res},
                                   {"abstol": 1e-10, "max_iter": 50, "error_on_fail": False})
             # a full Newton step can overshoot from a start far from equilibrium (a saturated controller, a
-            # closed valve); KINSOL's line search then still finds the root
-            searched = cs.rootfinder("steady_ls", "kinsol", {"x": unknowns, "p": params, "g": res},
-                                     {"strategy": "linesearch", "abstol": 1e-8, "max_iter": 200,
-                                      "error_on_fail": False, "disable_internal_warnings": True})
+            # closed valve); KINSOL's line search then still finds the root. Built when first needed (like the
+            # least-squares fallback): most starts converge by Newton, and building these costs more than solving
+            searched = _Lazy(lambda: cs.rootfinder("steady_ls", "kinsol", {"x": unknowns, "p": params, "g": res},
+                                                   {"strategy": "linesearch", "abstol": 1e-8, "max_iter": 200,
+                                                    "error_on_fail": False, "disable_internal_warnings": True}))
             residual = _relative_residual("steady_res", unknowns, params, res)
 
             def newton(guess, prm):
@@ -116,13 +145,15 @@ class Simulator:
                 with _quiet_c_stderr():  # a KINSOL failure here is expected and handled by the next fallback
                     w = searched(guess, prm)
                 return w if residual(w, prm) <= r else v
-            self._steady = (key, (newton, _least_squares_solver(unknowns, params, res), residual), free, fixed)
+            self._steady = (key, (newton, _Lazy(lambda: _least_squares_solver(unknowns, params, res)), residual),
+                            free, fixed)
         return self._steady[1:]
 
-    def out_map(self, n: int) -> cs.Function:
-        if n not in self._out_maps:
-            self._out_maps[n] = self.dae.out_fun.map(n)
-        return self._out_maps[n]
+    def out_map(self, n: int, compile_requested: bool = True) -> cs.Function:
+        key = (n, compiled.enabled(compile_requested))
+        if key not in self._out_maps:
+            self._out_maps[key] = output_map(self._smooth.output_function(compile_requested), n)
+        return self._out_maps[key]
 
     # ------------------------------------------------------------------------------- initial conditions
     def initial_state(self, p: np.ndarray, t0: float, u0: np.ndarray, steady: bool, x0: dict | None = None):
@@ -156,7 +187,7 @@ class Simulator:
                     worst = residual.worst(v, params)
                     what = (f"the derivative of state {dae.x_names[free[worst]]}" if worst < len(free)
                             else f"algebraic equation {worst - len(free)}")
-                    raise SimulationError(
+                    raise SteadyStartError(
                         f"steady-state start did not converge at t = {t0} s: relative residual "
                         f"{residual(v, params):.3g} in {what}. Start from the start values instead "
                         f"(steady_start=False, CLI --no-steady) or give start values closer to equilibrium.")
@@ -210,22 +241,35 @@ class Simulator:
         if n_total < 1:
             raise ValueError(f"t_end {t_end} must exceed t0 {t0} by at least one output step {dt}")
         grid = t0 + dt * np.arange(n_total + 1)
-        u_pl = self.input_segments(grid, inputs)
+        spline = self._smooth.prepare(grid, self.sample_inputs(grid, inputs), opts)
+        self.last_spline = spline  # what the last run fed the DAE (scripts/bench.py reruns it on other solvers)
+        u_pl = self.input_segments(grid, inputs) if spline is None else spline.segments
         wall0 = _time.perf_counter()
-        xs, zs = self.initial_state(p, t0, u_pl[:, 0], steady_start, x0)
+        xs, zs = self.start(p, t0, u_pl[:, 0], steady_start, x0)
         X, Z = [xs], [zs]
         n_quad = dae.dae_fun.size1_out(2)
         Q = [np.zeros(n_quad)]
         U = [u_pl[:, 0]]
         steps = 0
+        counts = {"n_res": 0, "n_jac": 0, "cpu_s": 0.0}
         retried = []  # chunks IDAS failed on and that went through one output step at a time
         k = 0
         def advance(n):
             nonlocal k, steps
-            F = self.integrator(dt, n, opts)
             p_chunk = p.copy()
             p_chunk[-1] = grid[k]
-            res = F(x0=X[-1], z0=Z[-1], p=p_chunk, u=u_pl[:, k:k + n])
+            if spline is None:
+                F = self.integrator(dt, n, opts)
+                cpu = _time.process_time()
+                res = F(x0=X[-1], z0=Z[-1], p=p_chunk, u=u_pl[:, k:k + n])
+            else:
+                F = self._smooth.integrator(dt, n, spline.nb, opts)
+                cpu = _time.process_time()
+                res = F(x0=X[-1], z0=Z[-1], p=np.concatenate([p_chunk, spline.params]))
+            counts["cpu_s"] += _time.process_time() - cpu
+            stats = F.stats()
+            counts["n_res"] += int(stats.get("n_call_daeF", 0))
+            counts["n_jac"] += int(stats.get("n_call_jacF", 0))
             xf, zf, qf = (np.array(res[key]) for key in ("xf", "zf", "qf"))
             if not (np.all(np.isfinite(xf)) and np.all(np.isfinite(zf))):
                 raise RuntimeError("non-finite values in the solution")
@@ -236,45 +280,67 @@ class Simulator:
             steps += int(F.stats().get("nsteps", 0))
             k += n
 
+        def partial_so_far():
+            return self._solution(grid[: k + 1], X, Z, Q, U, p, opts, steps, _time.perf_counter() - wall0)
+
         try:
             while k < n_total:
                 n = min(opts.chunk, n_total - k)
                 try:
                     advance(n)
-                except RuntimeError:
+                except RuntimeError as exc:
+                    if interrupts.requested() or "KeyboardInterrupt" in str(exc):
+                        raise KeyboardInterrupt from None  # a stop request, never a numerical failure to retry
                     if n == 1:
                         raise
                     retried.append(float(grid[k]))
                     # find the failing output step: go on one step at a time, keeping every step that succeeds
                     for _ in range(n):
                         advance(1)
+                interrupts.check()
                 if progress:
                     progress(grid[k], t_end)
+        except KeyboardInterrupt as exc:  # SIGINT / SIGTERM (interrupts.Interrupted): keep what was computed
+            signum = getattr(exc, "signum", None) or interrupts.requested() or signal.SIGINT
+            raise interrupts.Interrupted(signum, float(grid[k]), partial_so_far()) from None
         except RuntimeError as exc:
             partial = self._solution(grid[: k + 1], X, Z, Q, U, p, opts, steps, _time.perf_counter() - wall0)
             raise SimulationError(self._explain_failure(exc, grid[k], X[-1], Z[-1], u_pl[:, k], p),
                                   partial) from None
         sol = self._solution(grid, X, Z, Q, U, p, opts, steps, _time.perf_counter() - wall0)
         sol.solver["retried_chunks_from_s"] = retried
+        # cpu_s: process CPU inside IDAS (the integration proper); compile_s: C compile of this run's integrators
+        # (0 on a cache hit); inputs: how the cycle entered the DAE
+        sol.solver.update({**counts, "compile_s": self._smooth.take_compile_s(), "inputs": opts.inputs if spline
+                           is not None else "linear", "compiled": bool(spline is not None and spline.compiled),
+                           "algebraic_error_test": opts.algebraic_error_test})
         return sol
 
-    def input_segments(self, grid, inputs) -> np.ndarray:
-        """(2 n_u, N): per interval the offset and slope of the piecewise-linear input through the grid values."""
+    def sample_inputs(self, grid, inputs) -> np.ndarray:
+        """(n_u, len(grid)) the cycle's input values (SI) on the grid; inputs the cycle does not drive are 0."""
         dae = self.dae
         values = inputs(grid) if inputs is not None else {}
         unknown = set(values) - set(dae.u_names)
         if unknown:
             raise ValueError(f"the cycle drives signals the model does not have: {sorted(unknown)}; model inputs: "
                              f"{dae.u_names}")
-        out = np.zeros((2 * len(dae.u), len(grid)))
-        for k, name in enumerate(dae.u_names):
-            v = np.asarray(values.get(name, np.zeros_like(grid)), dtype=float)
-            slope = np.zeros_like(grid)
-            slope[:-1] = np.diff(v) / np.diff(grid)
-            slope[-1] = slope[-2] if len(grid) > 1 else 0.0
-            out[2 * k] = v - slope * grid
-            out[2 * k + 1] = slope
-        return out
+        return np.array([np.broadcast_to(np.asarray(values.get(name, 0.0), dtype=float), grid.shape)
+                         for name in dae.u_names]).reshape(len(dae.u), len(grid))
+
+    def input_segments(self, grid, inputs) -> np.ndarray:
+        """(2 n_u, N): per interval the offset and slope of the piecewise-linear input through the grid values."""
+        return segments(grid, self.sample_inputs(grid, inputs))
+
+    def start(self, p, t0, u0, steady, x0):
+        """initial_state, remembered: repeated runs of one design on one cycle (a benchmark, a sweep's repeat)
+        start from the same consistent point without solving for it again."""
+        key = (p.tobytes(), t0, np.asarray(u0).tobytes(), bool(steady), tuple(sorted((x0 or {}).items())))
+        if key not in self._starts:
+            if len(self._starts) > 64:
+                self._starts.clear()
+            self._starts[key] = self.initial_state(p, t0, u0, steady, x0)
+        xs, zs = self._starts[key]
+        return xs.copy(), zs.copy()
 
     def _explain_failure(self, exc, t_fail, xs, zs, u, p) -> str:
         dae = self.dae
@@ -292,7 +358,7 @@ class Simulator:
         Z = np.array(Z).T if self.dae.z else np.zeros((0, n))
         U = np.array(U).T if self.dae.u else np.zeros((0, n))
         tt = grid[:n]
-        Y = np.array(self.out_map(n)(tt, X, Z, U, np.tile(p[:, None], (1, n)))) if n else None
+        Y = evaluate_map(self.out_map(n, opts.compile), [tt, X, Z, U, p]) if n else None
         return Solution(self.dae, tt, Y, np.array(Q), p,
                         {"name": "idas", "wall_s": wall, "steps": steps, "rtol": opts.rtol, "atol": opts.atol})
 
@@ -333,6 +399,18 @@ class _relative_residual:
 
     def worst(self, w, prm) -> int:
         return int(np.argmax(self._ratios(w, prm)))
+
+
+class _Lazy:
+    """A CasADi function built on its first call (a fallback solver that most runs never need)."""
+
+    def __init__(self, build):
+        self._build, self._f = build, None
+
+    def __call__(self, *args, **kwargs):
+        if self._f is None:
+            self._f = self._build()
+        return self._f(*args, **kwargs)
 
 
 def _least_squares_solver(w, params, res):

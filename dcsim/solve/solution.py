@@ -56,6 +56,15 @@ class Solution(Trajectory):
         self._Q = Q  # cumulative quadratures, (n_t, n_powers + 1)
         self.solver = solver
 
+    def head(self, n: int) -> "Solution":
+        """The first n output points: a run cut where it stopped being valid (kept as a partial result)."""
+        cut = Solution(self.dae, self.t[:n], self.Y[:, :n], self._Q[:n], self.p,
+                       {**self.solver, "cut_at_s": float(self.t[min(n, len(self.t)) - 1])})
+        for name in ("cycle", "model"):  # what a run attached (its cycle and model), so the cut writes the same
+            if hasattr(self, name):
+                setattr(cut, name, getattr(self, name))
+        return cut
+
     # ------------------------------------------------------------------ access
     def evaluate(self, exprs) -> np.ndarray:
         """(len(exprs), len(t)) values of expressions of the model's symbols (e.g. port.Q) along the run."""

@@ -8,6 +8,7 @@ import pytest
 
 from dcsim.api import Model, load_model
 from dcsim.components import DifferentialCylinder, FlowSource, Mass, Orifice, Tank, Volume
+from dcsim.components.fluid import P_ATM, P_VAP, X_NUCLEI, bulk_modulus_entrained_air
 from dcsim.components.hydraulic.accumulator import Accumulator
 from dcsim.core.component import Component, ModelError, System
 from dcsim.solve.collocation import Collocation, mesh_check, radau_tableau
@@ -75,7 +76,8 @@ def test_smallest_accumulator_for_a_volume_swing_in_a_pressure_band(bounded):
     dV = q_a * T / math.pi  # volume of the positive half of a sine flow
     s = System("acc_sizing")
     s.add(FlowSource("src"))
-    acc = s.add(Accumulator("acc", V0=5e-3, p0=p0, kappa=kappa, p_init=p_min, V_dead=v_dead, beta=beta))
+    acc = s.add(Accumulator("acc", V0=5e-3, p0=p0, kappa=kappa, p_init=p_min, V_dead=v_dead, beta=beta,
+                              state="pressure"))  # the collocation bounds the pressure state
     acc.mark_design("V0", "0.1 L", "50 L")
     s.connect("src.A", "acc.A")
     dae = Model(s).dae
@@ -196,7 +198,11 @@ def test_mesh_check_finds_the_hydraulic_natural_frequency():
     s.add(Mass("m", m=m, g_x=0.0, x0=x0))
     s.connect("cyl.rod", "m.flange")
     dae = Model(s).dae
-    w_h = math.sqrt(beta * A_A ** 2 / ((0.4e-3 + A_A * x0) * m) + beta * A_B ** 2 / ((0.3e-3 + A_B * (0.5 - x0)) * m))
+    # the 'constant' bulk modulus holds the cavitation nuclei's free gas (dcsim.components.fluid): at 50 bar it is
+    # beta (1 - 5e-7), at the higher rod-side pressure beta (1 - 1.4e-7). The linearisation at rest sees exactly
+    # these (the slope of beta_eff(p) multiplies the net chamber flow, zero at equilibrium)
+    b_A, b_B = (bulk_modulus_entrained_air(p, beta, X_NUCLEI, 1.0, P_ATM, P_VAP) for p in (50e5, 50e5 * A_A / A_B))
+    w_h = math.sqrt(b_A * A_A ** 2 / ((0.4e-3 + A_A * x0) * m) + b_B * A_B ** 2 / ((0.3e-3 + A_B * (0.5 - x0)) * m))
     check = mesh_check(dae, {"m.x": x0, "m.v": 0.0}, 1e-3)
     mode = check["fastest_oscillatory"]
     assert mode["im"] == pytest.approx(w_h, rel=1e-6)

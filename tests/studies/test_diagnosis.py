@@ -69,10 +69,10 @@ def test_no_hidden_effect_gives_none_and_leaves_the_model(tmp_path):
 
 
 def test_effect_outside_the_library_is_not_claimed_as_explained(tmp_path):
-    # viscous damping in the load's guides (Mass.d): no library effect has a free viscous term; Coulomb friction
-    # mimics part of it
+    # viscous damping in the load's guides (Mass.d), with the library's load_damping left out: no other effect has
+    # a free viscous term; Coulomb friction mimics part of it
     csv, _ = record(tmp_path, effect="none", sets={"load.d": 8000.0}, seed=13)
-    r = run(csv)
+    r = run(csv, effects=[e for e in EFFECTS if e != "load_damping" and not EFFECTS[e].refines])
     assert r["effect"] == "none" and not r["explained"]
     assert r["verdict"] in ("unexplained", "none")
     assert r["rms_after"]["overall"] == r["rms_before"]["overall"]

@@ -12,7 +12,7 @@ from dcsim.plots.standard import merge_repeats
 
 
 @pytest.mark.parametrize("plot, unit", [(dcsim.plot_pressures, "[bar]"), (dcsim.plot_flows, "[L/min]"),
-                                        (dcsim.plot_motion, "[m]"), (dcsim.plot_powers, "[kW]")])
+                                        (dcsim.plot_motion, "[mm]"), (dcsim.plot_powers, "[kW]")])
 def test_plots_return_figures_with_units(rig_solution, plot, unit):
     fig = plot(rig_solution)
     assert isinstance(fig, Figure)

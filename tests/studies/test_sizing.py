@@ -12,7 +12,7 @@ SWING_MODEL = """
 name: swing
 components:
   src: {type: FlowSource}
-  acc: {type: Accumulator, V0: 4 L, p0: 10 bar, kappa: 1.0, p_init: 16 bar}
+  acc: {type: Accumulator, V0: 4 L, p0: 10 bar, kappa: 1.0, p_init: 16 bar, state: pressure}
 connections:
   - [src.A, acc.A]
 design:

@@ -16,11 +16,17 @@ dp_knee) above precharge (exact gas law a few dp_knee above p0) and the gas part
 so the oil volume in the accumulator never goes negative; the dead-volume part is the compression of the port
 oil.
 
-State. The accumulator owns its port pressure p as the state (nominal 1e7 Pa, like every other node), not the oil
-volume: dp/dt = Q / C(p) with the capacitance C = dV/dp > 0 written out analytically. Then dV/dt = Q holds
-exactly (oil volume is conserved), the gas volume V_gas = V0 (P0 / P)^(1/kappa) stays positive for any pressure
-without a separate limit, the knee at precharge is resolved by the pressure tolerance (an oil-volume state would
-need a tolerance of 1e-12 m3 there), and the start is simply p_init. Outputs: p, V_oil, V_gas, p_gas, Q, C.
+State (option `state`). 'volume' (default): the state is the oil volume V held in the accumulator (gas side plus
+the compression of the dead volume), dV/dt = Q, and the port pressure is the algebraic unknown that solves
+V(p) = V. Every other oil store of a circuit (a Volume, a cylinder chamber at fixed stroke) holds an oil amount
+linear in its pressure, so the circuit's total oil is then a linear function of the states, and linear invariants
+are kept exactly by IDAS's BDF formulas: the oil balance closes to the Newton tolerance whatever rtol and atol are,
+also when the pressure crosses the knee many times. The state's nominal is the oil the dead volume takes in over
+100 bar, so that atol still resolves the pressure of an empty accumulator (V changes only by V_dead / beta per Pa
+there). 'pressure': the former formulation, the port pressure p is the state, dp/dt = Q / C(p) with C = dV/dp
+written out; oil is then conserved only to the integration error, which the knee at precharge concentrates (at
+rtol 1e-6 four charge cycles lost 2.9 bar against the analytic balance). The collocation sizing needs the line
+pressure as a state, so the sizing models keep 'pressure'. Outputs (both): p, V_oil, V_gas, p_gas, Q, C.
 
 Energy: stored power p Q = p dV/dt (the gas compression work, reversible in this model, plus the tiny
 compression of the dead volume), so the ledger closes exactly. In a steady start the pressure is kept at p_init
@@ -30,7 +36,7 @@ Design variables: V0 and p0 (bounds in the model's `design:` mapping, e.g. acc.V
 """
 from __future__ import annotations
 
-from dcsim.core.component import Param
+from dcsim.core.component import Option, Param
 from dcsim.core import smooth
 from dcsim.components.fluid import P_ATM, fluid_param
 from dcsim.components.partials import HydraulicOnePort
@@ -49,6 +55,8 @@ class Accumulator(HydraulicOnePort):
         "p_atm": Param("Pa", P_ATM, "atmospheric pressure (the gas law uses absolute pressures)"),
         "dp_knee": Param("Pa", 0.2e5, "smoothing width of the transition at precharge", bounds=(1.0, None)),
     }
+    options = {"state": Option("volume", "state of the accumulator: its oil volume (oil conserved exactly) or its "
+                                         "port pressure (needed by the collocation sizing)", ("volume", "pressure"))}
     ports_doc = {"A": "oil port"}
 
     def build(self):
@@ -56,21 +64,33 @@ class Accumulator(HydraulicOnePort):
         P0 = self.par("p0") + p_atm
         V_d_beta = self.par("V_dead") / self.par("beta")
         w = self.par("dp_knee")
-        p = self.state("p", "Pa", start=self.par("p_init"), nominal=1e7, steady="fixed")
-        a = self.oil_port(p=p)
-        # P = P0 + softplus(p_abs - P0) over dp_knee, and its derivative (the logistic function)
-        diff = p + p_atm - P0
-        P = P0 + smooth.smooth_pos(diff, w)
-        dP_dp = 0.5 * (1 + smooth.tanh(0.5 * diff / w))
-        ratio = (P0 / P) ** (1 / kappa)
-        V_gas = V0 * ratio  # > 0 for every p
-        V_oil = V0 - V_gas  # >= 0: oil in the accumulator
-        C = V0 / kappa * ratio / P * dP_dp + V_d_beta  # dV/dp of V(p) above
-        dp = a.Q / C
-        self.der(p, dp)
-        self.stored("accumulator", p * C * dp)  # = p dV/dt = p Q (gas compression work)
+
+        def oil_volume(p):
+            """(V_oil in the gas part, total oil volume V(p), capacitance dV/dp, softened absolute pressure P)."""
+            diff = p + p_atm - P0  # P = P0 + softplus(p_abs - P0) over dp_knee; dP/dp is the logistic function
+            P = P0 + smooth.smooth_pos(diff, w)
+            dP_dp = 0.5 * (1 + smooth.tanh(0.5 * diff / w))
+            ratio = (P0 / P) ** (1 / kappa)  # V_gas / V0, > 0 for every p
+            gas_part = V0 * (1 - ratio)  # >= 0: oil in the accumulator
+            return gas_part, gas_part + V_d_beta * (p - self.par("p0")), V0 / kappa * ratio / P * dP_dp + V_d_beta, P
+
+        if self.opt("state") == "volume":
+            p_init = self.par("p_init")
+            V_nom = self.values["V_dead"] / self.values["beta"] * 1e7  # the dead volume's oil over 100 bar
+            V = self.state("V", "m3", start=oil_volume(p_init)[1], nominal=V_nom, steady="fixed")
+            p = self.var("p", "Pa", nominal=1e7, guess=self.values["p_init"])
+            V_oil, V_p, C, P = oil_volume(p)
+            self.eq((V_p - V) / V_d_beta, "gas law: V(p) = V")  # in Pa: the pressure the dead volume would need
+            a = self.oil_port(p=p)
+            self.der(V, a.Q)  # oil in = dV/dt
+        else:
+            p = self.state("p", "Pa", start=self.par("p_init"), nominal=1e7, steady="fixed")
+            V_oil, _, C, P = oil_volume(p)
+            a = self.oil_port(p=p)
+            self.der(p, a.Q / C)
+        self.stored("accumulator", p * a.Q)  # = p dV/dt (gas compression work, reversible here)
         self.output("Q", a.Q, "m3/s")  # into the accumulator
         self.output("V_oil", V_oil, "m3")
-        self.output("V_gas", V_gas, "m3")
+        self.output("V_gas", V0 - V_oil, "m3")
         self.output("p_gas", P - p_atm, "Pa")  # gas pressure (gauge); p0 while empty
         self.output("C", C, "m3/Pa")

@@ -13,14 +13,25 @@ Options
   dcsim.losses.friction.gap_height / gap_leakage. f_v is needed by 'gap' even with friction 'none'.
   'laminar': a worn seal or a scored bore as one laminar conductance, Q_L = G_leak (p_A - p_B), independent of
   f_v (the leakage of a damaged piston seal is not tied to the friction of an intact gap).
+  'power': Q_L = G_leak dp (|dp| / dp_leak_ref)^(n_leak - 1), |dp| rounded to >= 1 bar: laminar at n_leak = 1,
+  turbulent (orifice-like, a broken seal) at 0.5; G_leak is then the conductance at dp_leak_ref.
 - end_stops: 'none' or 'smooth': a stiff spring-damper acting beyond x = 0 and x = stroke. Penetrations
   s_0 = smooth_pos(-x, w_stop), s_1 = smooth_pos(x - stroke, w_stop) (softplus over w_stop, so contact starts
   about 5 w_stop before the geometric end) give the spring force k_stop (s_0 - s_1) on the piston; the damping
-  force -d_stop v acts inside the contact zones, weighted by s / (s + w_stop) for each stop (exponentially
-  zero away from the stops, 1 deep in contact).
-  Defaults: k_stop = 1e9 N/m (0.1 mm under 100 kN), d_stop = 1e6 N s/m (damping ratio d / (2 sqrt(k m)) ~ 0.5 for
-  1 t), w_stop = 0.1 mm. The spring energy is stored (label 'end_stop'), the damping power is loss kind
-  'cylinder'.
+  force -d v acts inside the contact zones, weighted for each stop by ds/dx of its softplus (the logistic
+  function: the damper engages exactly where the spring's stiffness does, exponentially zero away from the stops,
+  1 deep in contact; a weight that rises more slowly than the stiffness, s / (s + w_stop), let the spring throw
+  the load back undamped and gave e of about 0.2 whatever the damping). Option stop_damping sets d:
+  'restitution' (default): d = 2 zeta_stop sqrt(k_stop m_stop), the damping ratio zeta_stop of the contact for
+  m_stop, the moving mass reduced to the rod. A load hitting the stop comes back with the coefficient of
+  restitution e (rebound speed / impact speed; tests/components/test_end_stop_rebound.py, 1 t at 0.59 m/s):
+  zeta_stop 0.1 -> e 0.70, 0.3 -> 0.39, 0.5 -> 0.24, 1 -> 0.09, 2 -> 0.03, 4 -> 0.008 (a linear spring-damper
+  gives exp(-pi zeta / sqrt(1 - zeta^2)), 0.73 / 0.37 / 0.16 / 0; the softplus onset leaves a small rebound even
+  when overdamped). The default zeta_stop = 2 is near inelastic: a cushioned cylinder end (the cushion throttles
+  the trapped oil) and Hopsan's mass limits stop the load without a rebound worth the name.
+  'coefficient': d = d_stop as given (the former default, 1e6 N s/m, returns a 1 t load with e = 0.24).
+  Defaults: k_stop = 1e9 N/m (0.1 mm under 100 kN), w_stop = 0.1 mm. The spring energy is stored (label
+  'end_stop'), the damping power is loss kind 'cylinder'.
 - bulk_modulus: 'constant' or 'entrained_air' (dcsim.components.fluid), for both chambers.
 
 Energy (Eq. 8, with the chamber pressures, so no line-loss correction is needed): loss 'cylinder' =
@@ -31,6 +42,8 @@ from __future__ import annotations
 
 import math
 
+import casadi as cs
+
 from dcsim.core.component import Component, Option, Param
 from dcsim.core.ports import HYDRAULIC, SIGNAL, TRANSLATIONAL
 from dcsim.core import smooth
@@ -39,9 +52,9 @@ from dcsim.components.fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, eff
 
 class DifferentialCylinder(Component):
     params = {
-        "d_K": Param("m", doc="piston (bore) diameter", bounds=(0, None)),
+        "d_K": Param("m", doc="piston (bore) diameter", bounds=(0, None), positive=True),
         "d_R": Param("m", doc="rod diameter", bounds=(0, None)),
-        "stroke": Param("m", doc="stroke", bounds=(0, None)),
+        "stroke": Param("m", doc="stroke", bounds=(0, None), positive=True),
         "V_A0": Param("m3", 0.1e-3, "dead volume of chamber A incl. its hoses", bounds=(1e-9, None)),
         "V_B0": Param("m3", 0.1e-3, "dead volume of chamber B incl. its hoses", bounds=(1e-9, None)),
         "beta": fluid_param("beta"),
@@ -58,17 +71,30 @@ class DifferentialCylinder(Component):
         "l_G": Param("m", 0.02, "total seal gap length (Eq. 6-7)", bounds=(1e-6, None)),
         "mu": fluid_param("mu", "dynamic oil viscosity (Eq. 6-7)"),
         # leakage: laminar
-        "G_leak": Param("m3/s/Pa", 0.0, "internal leakage conductance A -> B (leakage: laminar)", bounds=(0, None)),
+        "G_leak": Param("m3/s/Pa", 0.0, "internal leakage conductance A -> B (leakage: laminar; power: at dp_leak_ref)",
+                        bounds=(0, None)),
+        # leakage: power (between laminar, n = 1, and turbulent, n = 0.5)
+        "n_leak": Param("1", 1.0, "leakage exponent Q ~ |dp|^n (leakage: power): 1 laminar .. 0.5 turbulent",
+                        bounds=(0.3, 1.2)),
+        "dp_leak_ref": Param("Pa", 100e5, "pressure difference at which G_leak holds (leakage: power)",
+                             bounds=(1.0, None)),
         # end stops
         "k_stop": Param("N/m", 1e9, "end-stop stiffness", bounds=(0, None)),
-        "d_stop": Param("N*s/m", 1e6, "end-stop damping inside the contact zone", bounds=(0, None)),
+        "d_stop": Param("N*s/m", 1e6, "end-stop damping inside the contact zone (stop_damping: coefficient)",
+                        bounds=(0, None)),
+        "zeta_stop": Param("1", 2.0, "end-stop damping ratio for m_stop (stop_damping: restitution): 2 is near "
+                                     "inelastic (restitution 0.03), a cushioned end", bounds=(0.0, None)),
+        "m_stop": Param("kg", 1000.0, "moving mass reduced to the rod that the stop brakes (stop_damping: "
+                                      "restitution)", bounds=(1e-6, None)),
         "w_stop": Param("m", 1e-4, "end-stop smoothing width (softplus of the penetration)", bounds=(1e-9, None)),
         **BULK_MODULUS_PARAMS,
     }
     options = {
         "friction": Option("none", "friction model", ("none", "stribeck")),
-        "leakage": Option("none", "internal leakage model", ("none", "gap", "laminar")),
+        "leakage": Option("none", "internal leakage model", ("none", "gap", "laminar", "power")),
         "end_stops": Option("none", "end stops at x = 0 and x = stroke", ("none", "smooth")),
+        "stop_damping": Option("restitution", "end-stop damping from zeta_stop and m_stop, or d_stop as given",
+                               ("restitution", "coefficient")),
         **BULK_MODULUS_OPTION,
     }
     ports_doc = {"A": "piston-side chamber", "B": "rod-side (annulus) chamber", "rod": "rod (stroke x, velocity v)",
@@ -132,6 +158,10 @@ class DifferentialCylinder(Component):
             return 0.0
         if self.opt("leakage") == "laminar":
             return self.par("G_leak") * (pA - pB)
+        if self.opt("leakage") == "power":  # Q = G dp (|dp| / dp_ref)^(n - 1): laminar at n = 1, turbulent at 0.5
+            dp = pA - pB
+            dp_abs = smooth.smooth_abs(dp, 1e5) + 1e5  # rounded |dp|, >= 1 bar: finite slope through dp = 0
+            return self.par("G_leak") * dp * (dp_abs / self.par("dp_leak_ref")) ** (self.par("n_leak") - 1.0)
         from dcsim.losses.friction import gap_height, gap_leakage
 
         d_K, l_G, mu = self.par("d_K"), self.par("l_G"), self.par("mu")
@@ -143,10 +173,29 @@ class DifferentialCylinder(Component):
         """(spring force, damping force) of the end stops on the piston, positive along +x [N]."""
         if self.opt("end_stops") == "none":
             return 0.0, 0.0
-        k, d, w = self.par("k_stop"), self.par("d_stop"), self.par("w_stop")
+        k, w = self.par("k_stop"), self.par("w_stop")
+        if self.opt("stop_damping") == "coefficient":
+            d = self.par("d_stop")
+        else:  # from the damping ratio of the contact for the braked mass
+            d = 2 * self.par("zeta_stop") * cs.sqrt(k * self.par("m_stop"))
         s0 = smooth.smooth_pos(-x, w)  # penetration beyond the retracted end
         s1 = smooth.smooth_pos(x - self.par("stroke"), w)  # beyond the extended end
         f_spring = k * (s0 - s1)
-        engaged = s0 / (s0 + w) + s1 / (s1 + w)  # 0 (exponentially) outside, 1 deep in contact
+        # sqrt of d(softplus)/d(penetration), the local stiffness fraction: the local damping ratio is then the same
+        # everywhere in the contact (0 exponentially far outside, 1 deep in contact)
+        # (sqrt(logistic(z)) = exp(-softplus(-z) / 2), in a form without 0 * inf in its derivative)
+        engaged = cs.exp(-0.5 * smooth.smooth_pos(x, w) / w) + cs.exp(
+            -0.5 * smooth.smooth_pos(self.par("stroke") - x, w) / w)
         self.output("stop_penetration", s0 + s1, "m")
         return f_spring, -d * engaged * v
+
+    def travel_limits(self) -> list[tuple]:
+        """(variable, lower, upper, what to change) a run must stay within, a bound given as a number or as the
+        name of a parameter (read from the run's own values): without end stops nothing in the
+        equations holds the rod at 0 or stroke (the chamber volumes would go on shrinking), so the run layer
+        stops a run that leaves the stroke (solve/limits.py). With end stops the stop force holds it."""
+        if self.opt("end_stops") != "none":
+            return []
+        return [(f"{self.path}.rod.x", 0.0, f"{self.path}.stroke",
+                 f"set {self.path}.end_stops: smooth (a stop then holds the rod) or keep the motion inside the "
+                 f"stroke")]

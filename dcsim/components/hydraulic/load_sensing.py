@@ -91,6 +91,8 @@ class LSPump(Component):
         "G_bleed": Param("m3/s/Pa", 1e-12, "laminar bleed P -> S of the pump controller (LS valve pilot flow and "
                                            "LS bleed; 0.12 L/min at 20 bar): the standby flow", bounds=(0, None)),
         "T": fluid_param("T", "oil temperature (selects the loss map; a rebuild is needed to change it)"),
+        "mu": fluid_param("mu", "dynamic oil viscosity (with rho: the loss map's viscosity-equivalent temperature)"),
+        "rho": fluid_param("rho", "oil density (kinematic viscosity mu / rho for the loss map)"),
         # smoothing widths (fixed when the equations are built: numerical choices, not physics)
         "omega_floor": Param("rad/s", 1.0, "shaft speed floor of the controller's flow gain G = V_max omega (keeps "
                                            "the gains finite at standstill; 1 rad/s, far below a running speed)",

@@ -34,6 +34,8 @@ class ServoPump(HydraulicTwoPort):
         "f_bw": Param("1/s", 80.0, "displacement control bandwidth (paper: about 80 Hz with a direct-drive valve)"),
         "eps_max": Param("1", 1.0, "displacement limit as a fraction of V_max"),
         "T": fluid_param("T", "oil temperature (selects the loss map)"),
+        "mu": fluid_param("mu", "dynamic oil viscosity (with rho: the loss map's viscosity-equivalent temperature)"),
+        "rho": fluid_param("rho", "oil density (kinematic viscosity mu / rho for the loss map)"),
         # losses: coefficients
         "G_S": Param("m3/s/Pa", 0.0, "slip (leakage) conductance to the case (losses: coefficients)",
                      bounds=(0, None)),

@@ -8,7 +8,9 @@ A pump component that declares the option `losses` ('none' | 'map'), the option 
 and gets the volumetric loss Q_S [m3/s] >= 0 and the torque loss M_S [N*m] >= 0 of the paper's Eq. 1, with the
 map scaled to the component's V_max (geometric similarity, PumpLossMap.scaled). eps is the signed displacement
 fraction, omega the shaft speed [rad/s], dp = p_high_port - p_low_port in the pump's own convention (pumping when
-eps * dp > 0). T is read as a number (the map's coefficients are interpolated in T when the equations are built),
+eps * dp > 0). T is the fluid's temperature; when the map names the oil it was measured with, the component's fluid viscosity mu / rho
+selects the viscosity-equivalent map temperature instead (dcsim.losses.oil). Both are read as numbers (the map's
+coefficients are interpolated in T when the equations are built),
 so changing T needs a rebuild; V_max is read as a number for the same reason (the map's scaling is structural).
 
 Used by ServoPump (pump.py) and LSPump (load_sensing.py).
@@ -16,6 +18,7 @@ Used by ServoPump (pump.py) and LSPump (load_sensing.py).
 from __future__ import annotations
 
 from dcsim.core.component import ModelError
+from dcsim.losses.oil import check_range, map_temperature
 
 _CACHE: dict = {}
 
@@ -44,5 +47,17 @@ def pump_loss_terms(comp, eps, omega, dp):
         raise ModelError(f"{comp.describe()}: losses: map needs the option loss_map (a fitted pump map YAML, "
                          f"e.g. data/pump_map_10cc.yaml)")
     loss_map = load_pump_map(path, comp.value("V_max"))
-    T = comp.value("T")
+    T = map_temperature_of(comp, loss_map.oil, loss_map.temperatures, "pump loss map", path)
     return loss_map.flow_loss(eps, omega, dp, T), loss_map.torque_loss(eps, omega, dp, T)
+
+
+def map_temperature_of(comp, oil, temperatures, what: str, path) -> float:
+    """The temperature [K] at which `comp` reads a map measured with `oil` at `temperatures`: the fluid's own T,
+    or the temperature where the map's oil has the fluid's viscosity mu / rho (dcsim.losses.oil); warns once when
+    it lies outside the measured range. Also records it as the output `T_map` [K]."""
+    T = comp.value("T")
+    nu = comp.value("mu") / comp.value("rho") if "mu" in comp.params and "rho" in comp.params else None
+    T_map = map_temperature(oil, T, nu)
+    check_range(f"{comp.describe()}: {what}", str(path), temperatures, T_map, oil, T)
+    comp.output("T_map", T_map, "K")
+    return T_map

@@ -11,6 +11,7 @@ from dcsim.core.ports import HYDRAULIC
 from dcsim.core import smooth
 from dcsim.components.fluid import fluid_param
 from dcsim.components.partials import HydraulicTwoPort
+from dcsim.components.hydraulic.pump_losses import map_temperature_of
 
 
 class PilotCheckValve(HydraulicTwoPort):
@@ -30,6 +31,8 @@ class PilotCheckValve(HydraulicTwoPort):
         "width": Param("Pa", 0.5e5, "smoothing width of the normal-direction opening"),
         "pilot_width": Param("Pa", 2e5, "smoothing width of the pilot opening"),
         "T": fluid_param("T", "oil temperature (selects the fitted characteristic; fixed at build time)"),
+        "mu": fluid_param("mu", "dynamic oil viscosity (with rho: the curve's viscosity-equivalent temperature)"),
+        "rho": fluid_param("rho", "oil density (kinematic viscosity mu / rho for the fitted curve)"),
     }
     options = {"characteristic": Option("linear", "pressure-flow characteristic", ("linear", "fitted")),
                "data": Option(None, "YAML file of a fitted check valve characteristic")}
@@ -57,27 +60,41 @@ class PilotCheckValve(HydraulicTwoPort):
         from dcsim.losses.check_valve import CheckValveCurve
 
         cv = CheckValveCurve.from_yaml(self.opt("data"))
-        T = self.value("T")  # a number: the curve's coefficients are interpolated at build time
+        # a number: the curve's coefficients are interpolated at build time, at the fluid's state
+        T = map_temperature_of(self, cv.oil, cv.temperatures, "check valve curve", self.opt("data"))
         # flow_reverse(dp', T) is the odd flow B_E -> A_E for dp' = p_B - p_A, so A -> B flow is flow_reverse(dp)
         return cv.flow_normal(dp, T), cv.flow_reverse(dp, T)
 
 
 class ReliefValve(HydraulicTwoPort):
-    """Pressure relief valve A -> B: closed below p_set, then flow rising with the override gradient G."""
+    """Pressure relief valve A -> B: closed below p_set, then flow rising with the override gradient G.
+
+    Option dynamics: 'static' (the opening follows the pressure at once) or 'first_order': the override pressure
+    that opens the valve, u = smooth_pos(dp - p_set), reaches the poppet through a first-order lag tau
+    (du_lag/dt = (u - u_lag) / tau; the poppet's mass and damping in one time constant, as in Hopsan's relief
+    valve), so a fast pressure rise overshoots the setting before the valve opens.
+    """
 
     params = {
         "p_set": Param("Pa", doc="cracking pressure"),
         "G": Param("m3/s/Pa", 100 / 60000 / 20e5, "override conductance (flow per pressure above setting)"),
         "width": Param("Pa", 2e5, "smoothing width of cracking"),
+        "tau": Param("s", 0.01, "time constant of the opening (dynamics: first_order)", bounds=(1e-6, None)),
     }
+    options = {"dynamics": Option("static", "opening dynamics", ("static", "first_order"))}
     ports_doc = {"A": "protected side", "B": "discharge side"}
 
     def build(self):
         a, b = self.oil_ports()
         dp = a.p - b.p
         p_set = self.par("p_set")
+        u = smooth.smooth_pos(dp - p_set, self.par("width"))  # override pressure, Pa
+        if self.opt("dynamics") == "first_order":
+            u_lag = self.state("u", "Pa", start=0.0, nominal=1e6)
+            self.der(u_lag, (u - u_lag) / self.par("tau"))
+            u = u_lag
         # the step factor keeps the soft tail of smooth_pos from flowing backwards when dp < 0
-        q = self.par("G") * smooth.smooth_pos(dp - p_set, self.par("width")) * smooth.smooth_step(dp, 0.5 * p_set)
+        q = self.par("G") * u * smooth.smooth_step(dp, 0.5 * p_set)
         self.flow_law(a, b, a.Q - q, "relief flow")
         self.output("Q", q, "m3/s")
         self.loss("relief", q * dp)

@@ -14,6 +14,8 @@ from dcsim.api import Model
 from dcsim.foundations.jsonfile import write_json
 from dcsim.io.results import write_run
 from dcsim.studies.compare.fuel import FuelConstants, fuel_figures
+from dcsim.solve.cavitation import cavitation_line, cavitation_report
+from dcsim.studies.compare.periodic import periodic_run
 
 PAPER = {"V_S_LS_ml": 21.46, "V_S_DC_ml": 6.8, "ratio": 3.15, "eta_max_LS_below": 0.40, "eta_max_DC": 0.70,
          "ls_margin_bar": 20.0, "tool_lift_m": 7.0, "duration_s": 10.0,
@@ -47,8 +49,24 @@ def system_figures(sol, constants: FuelConstants) -> dict:
         "eta_max": fig["eta_max"], "eta_mean_moving": float(np.nanmean(fig["eta"][moving_mask(sol)])),
         "tool_lift_m": tool_lift(sol), "losses_by_kind_J": {k: v for k, v in led["losses"].items()},
         "closure_rel": led["closure_rel"], "wall_s": sol.solver["wall_s"], "steps": sol.solver["steps"],
+        "E_loss_ledger_J": led["loss_total"], "stored_change_J": led["stored"],
+        "cavitation": cavitation_report(sol),
+        # Eq. 14 clips P - P_e at zero: where the rods return more than the shafts take, no negative loss is booked
+        "clipped_J": float(np.trapezoid(np.maximum(fig["P_e"] - fig["P"], 0.0), sol.t)),
         "_series": fig,
     }
+
+
+def line_pressure_name(model, info: dict) -> str | None:
+    """The low-pressure line's pressure: the sizing's `line_pressure`, else the first charged accumulator's p."""
+    line = (model.data.get("sizing") or {}).get("line_pressure")
+    if line is None and info["states"]:
+        line = next(iter(info["states"])).rsplit(".", 1)[0] + ".p"
+    return line
+
+
+def line_bar(sol, name: str) -> dict:
+    return {"start": float(sol[name][0] / 1e5), "end": float(sol[name][-1] / 1e5)}
 
 
 def overrides_for(overrides: dict | None, kind: str) -> dict:
@@ -66,15 +84,19 @@ def overrides_for(overrides: dict | None, kind: str) -> dict:
     return out
 
 
-def run_comparison(model_path, cycle=None, out="results/compare", progress=None, overrides=None) -> dict:
+def run_comparison(model_path, cycle=None, out="results/compare", progress=None, overrides=None,
+                   steady_start=None) -> dict:
     """Both systems on one cycle. out=None writes nothing (the Python API: dcsim.compare)."""
     out = Path(out) if out is not None else None
-    results, sols = {}, {}
+    results, sols, periodic = {}, {}, {}
     constants = None
     for kind in ("ls", "dc"):
         model = Model.load(model_path, overrides_for(overrides, kind), system=kind)
         constants = FuelConstants.from_mapping(model.data.get("fuel"))
-        sol = model.simulate(cycle, progress=progress)
+        step = progress.labelled(f"{kind.upper()} system") if hasattr(progress, "labelled") else progress
+        # the start the cycle brings back: accumulator and low-pressure line end where they began
+        sol, periodic[kind] = periodic_run(model, cycle, step, steady_start)  # the bar names the system
+        periodic[kind]["line"] = line_pressure_name(model, periodic[kind])
         cyc = model.resolve_cycle(cycle)
         if out is not None:
             write_run(sol, out / kind, model.source, cyc.source if cyc else "")
@@ -93,6 +115,13 @@ def run_comparison(model_path, cycle=None, out="results/compare", progress=None,
         "tool_lift_m": {"ls": ls["tool_lift_m"], "dc": dc["tool_lift_m"]},
         "losses_by_kind_J": {"ls": ls["losses_by_kind_J"], "dc": dc["losses_by_kind_J"]},
         "closure_rel": {"ls": ls["closure_rel"], "dc": dc["closure_rel"]},
+        "E_loss_ledger_J": {"LS": ls["E_loss_ledger_J"], "DC": dc["E_loss_ledger_J"]},
+        "stored_change_J": {"LS": ls["stored_change_J"], "DC": dc["stored_change_J"]},
+        "eq14_clipped_J": {"LS": ls["clipped_J"], "DC": dc["clipped_J"]},
+        "lp_line_bar": {k.upper(): line_bar(sols[k], periodic[k]["line"]) for k in sols
+                        if periodic[k]["line"] in sols[k]},
+        "cavitation": {k.upper(): results[k]["cavitation"] for k in results},
+        "periodic_start": {k.upper(): {key: v for key, v in periodic[k].items() if key != "line"} for k in sols},
         "solver": {k: {"wall_s": results[k]["wall_s"], "steps": results[k]["steps"]} for k in results},
         "fuel_constants": constants.__dict__ if constants else {},
         "paper": PAPER,
@@ -116,12 +145,20 @@ def table_rows(c: dict) -> list[tuple]:
         ("fuel for hydraulic losses V_S [ml]", c["V_S_LS_ml"], c["V_S_DC_ml"], "21.46 / 6.8"),
         ("ratio V_S,LS / V_S,DC [-]", c["ratio"], None, "3.15"),
         ("loss energy (Eq. 14) [kJ]", c["E_loss_LS_J"] / 1e3, c["E_loss_DC_J"] / 1e3, "298.5 / 94.6 (implied)"),
+        ("  losses in the ledger [kJ]", *ledger_pair(c, "E_loss_ledger_J"), "(Sankey)"),
+        ("  change of stored energy [kJ]", *ledger_pair(c, "stored_change_J"), "periodic start"),
         ("shaft energy P [kJ]", c["E_in_LS_J"] / 1e3, c["E_in_DC_J"] / 1e3, ""),
         ("rod work P_e [kJ]", c["E_out_LS_J"] / 1e3, c["E_out_DC_J"] / 1e3, "150-200 (implied)"),
         ("max efficiency P_e/P [-]", c["eta_max_LS"], c["eta_max_DC"], "< 0.40 / 0.70"),
         ("tool point lift [m]", c["tool_lift_m"]["ls"], c["tool_lift_m"]["dc"], "7.0"),
         ("LS margin while moving [bar]", c["ls_margin_bar"], None, "20"),
     ]
+
+
+def ledger_pair(c: dict, key: str) -> tuple:
+    """(LS, DC) of a per-system figure in kJ, None where the comparison does not carry it."""
+    d = c.get(key) or {}
+    return tuple(d[k] / 1e3 if k in d else None for k in ("LS", "DC"))
 
 
 def format_table(c: dict) -> str:
@@ -131,4 +168,26 @@ def format_table(c: dict) -> str:
         fa = f"{a:10.3f}" if a is not None else " " * 10
         fb = f"{b:10.3f}" if b is not None else " " * 10
         lines.append(f"{name:38s} {fa} {fb}   {paper}")
+    lines += notes(c)
     return "\n".join(lines)
+
+
+def notes(c: dict) -> list[str]:
+    """The lines that say why two figures of the table differ on purpose, and the start the books rest on."""
+    out = []
+    if "eq14_clipped_J" in c:
+        clip = c["eq14_clipped_J"]
+        out.append(f"Eq. 14 = ledger losses + stored change + P_e > P clipped to zero (LS {clip['LS'] / 1e3:.3f}, "
+                   f"DC {clip['DC'] / 1e3:.3f} kJ)")
+    for kind, cav in (c.get("cavitation") or {}).items():
+        if cavitation_line(cav):
+            out.append(f"{kind} {cavitation_line(cav)}")
+    for kind, lp in (c.get("lp_line_bar") or {}).items():
+        per = (c.get("periodic_start") or {}).get(kind, {})
+        state = "periodic" if per.get("converged", True) else "NOT periodic"
+        cp = per.get("charge_pump")
+        sized = (f"; charge pump {cp['model_cm3']:.1f} -> {cp['periodic_cm3']:.1f} cm3/rev, the size that refills "
+                 f"the line within the cycle" if cp else "")
+        out.append(f"{kind} low-pressure line {lp['start']:.2f} -> {lp['end']:.2f} bar ({state} start, "
+                   f"{per.get('runs', 1)} runs{sized})")
+    return out

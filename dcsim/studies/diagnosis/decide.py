@@ -10,7 +10,8 @@ from dcsim.core.component import ModelError
 from dcsim.solve.simulate import SimulationError
 from dcsim.studies.diagnosis.effects import EFFECTS
 from dcsim.studies.diagnosis.fit import Fitted, Problem
-from dcsim.studies.diagnosis.settings import AMBIG_MARGIN, EXPLAINED_RMS, EXPLAINED_SHARE, SIG_MARGIN, DiagnosisError
+from dcsim.studies.diagnosis.settings import (AMBIG_MARGIN, EXPLAINED_RMS, EXPLAINED_SHARE, FORM_OVERLAP, FORM_SHARE,
+                                              SIG_MARGIN, DiagnosisError)
 from dcsim.studies.diagnosis.statistics import lag1
 
 
@@ -95,19 +96,100 @@ def decide(current: Fitted, fitted: list, N, fit0: Fitted, hold_cols) -> dict:
                    reason=("no candidate is significant against the noise" if sig <= SIG_MARGIN else
                            "the best candidate's improvement does not hold on the held-out part of the record"))
         return out
+    at_bound = implausible(best, current)
+    if at_bound:
+        out.update(verdict="none", explained=False,
+                   reason=f"the best candidate's fitted {', '.join(at_bound)} sits at the bound of its plausible "
+                          f"range: not a physical value")
+        return out
+    if current.effects and not earns_its_place(best, current, fit0, hold_gain, c * change, testable):
+        out.update(verdict="none", explained=False,
+                   reason="the added effect does not earn its place: it removes less than half of what is left, or "
+                          "does not hold on the held-out blocks")
+        return out
     rivals = []
     for f in fitted:
         if f is best or f.effects == best.effects or nested(f, best, current):
             continue
         d = margin(f)
         sig_f = c * (current.chi2_all - f.chi2_all) - (f.k - current.k) * lnN
-        if abs(d) < AMBIG_MARGIN and sig_f > SIG_MARGIN:
+        as_well = abs(d) < AMBIG_MARGIN or (is_nominal(f, current) != is_nominal(best, current) and
+                                            current.chi2_all - f.chi2_all >= 0.9 * (current.chi2_all - best.chi2_all))
+        if as_well and sig_f > SIG_MARGIN and not implausible(f, current):
             rivals.append((round(d, 1), f))
     if rivals:
         out.update(verdict="ambiguous", candidates=[best] + [f for _, f in rivals],
                    margins=[0.0] + [d for d, _ in rivals], explained=False)
         return out
+    if is_nominal(best, current):
+        out.update(verdict="none", explained=False, nominal_change=True,
+                   reason=f"a nominal parameter off explains the record ({' + '.join(best.effects)}), no effect")
+        return out
     out["verdict"] = "effect"
+    out.update(grade(best, current, fit0, explained))
+    return out
+
+
+def is_nominal(f: Fitted, current: Fitted) -> bool:
+    new = [e for e in f.effects if e not in current.effects]
+    return bool(new) and all(EFFECTS[e].nominal for e in new)
+
+
+def implausible(f: Fitted, current: Fitted) -> list:
+    """The newly added main parameters of f that the fit pushed to a bound of their range (not a physical value)."""
+    out = []
+    for s, th in zip(f.slots, f.theta):
+        if s.effect in current.effects or s.param.name != EFFECTS[s.effect].main.name:
+            continue
+        lo, hi = s.param.bounds
+        if s.param.scale == "log":
+            near = th <= lo * 1.02 or th >= hi / 1.02
+        else:
+            near = th <= lo + 0.005 * (hi - lo) or th >= hi - 0.005 * (hi - lo)
+        if near:
+            out.append(s.keys[0])
+    return out
+
+
+def earns_its_place(best: Fitted, current: Fitted, fit0: Fitted, hold_gain, change, testable) -> bool:
+    """A second (third) effect must remove at least half of the excess left by the ones chosen before and gain on
+    the held-out blocks at least half of what it changes there (out of sample), not only pass the BIC."""
+    left = current.chi2_all - count_finite(current)
+    removed = current.chi2_all - best.chi2_all
+    return removed >= 0.5 * max(left, 1.0) and ((not testable) or hold_gain > 0.5 * change)
+
+
+def count_finite(f: Fitted) -> int:
+    return int(np.isfinite(f.E).sum())
+
+
+def residue_overlap(best: Fitted, current: Fitted, window: int = 5) -> float:
+    """Share of the excess chi^2 left after `best` that sits where best's effect changed the prediction by more
+    than the noise (per signal and sample, widened by `window` samples): near 1 when the effect is right but its
+    form is not quite (the residue sits where the effect acts), near 0 when another effect is left over."""
+    D = np.nan_to_num(best.E - current.E)
+    k = np.ones(2 * window + 1) / (2 * window + 1)
+    act = np.array([np.convolve(np.abs(r), k, mode="same") for r in D]) > 0.5
+    ex = np.where(np.isfinite(best.E), best.E ** 2 - 1.0, 0.0)
+    ex = np.maximum(np.array([np.convolve(r, k, mode="same") for r in ex]), 0.0)  # local excess, noise averaged
+    total = float(ex.sum())
+    return float(ex[act].sum() / total) if total > 0 else 1.0
+
+
+def grade(best: Fitted, current: Fitted, fit0: Fitted, explained: bool) -> dict:
+    """The confidence of an effect verdict: 'high' when it explains the gap to the noise floor; a candidate that
+    removes most of the gap (FORM_SHARE) but leaves structure where it acts is the right effect in a form other
+    than the library's: 'form_mismatch' with confidence 'medium' (>= 95 % removed) or 'low'; else not claimed."""
+    excess0 = max(fit0.chi2_all - count_finite(fit0), 1.0)
+    share = 1.0 - max(best.chi2_all - count_finite(best), 0.0) / excess0
+    if explained:
+        return {"confidence": "high", "form_mismatch": False, "share_removed": round(share, 4)}
+    overlap = residue_overlap(best, current)
+    out = {"share_removed": round(share, 4), "residue_where_effect_acts": round(overlap, 3)}
+    if share >= FORM_SHARE and overlap >= FORM_OVERLAP:
+        out.update(confidence="medium" if share >= 0.95 else "low", form_mismatch=True, explained=False)
+    else:
+        out.update(confidence=None, form_mismatch=False, explained=False)
     return out
 
 

@@ -4,11 +4,11 @@ applied to a model (apply_effects: options and fixed parameters set, the fitted 
 Each effect names the component type it applies to, the options it switches on there, parameters it fixes, and
 the 1-2 physical parameters it fits (bounds, start guess, scaling, the value at which the effect vanishes). An
 effect is applied to every component of its type in the model, with one shared value per parameter (both lines
-get the same zeta, both check valves the same cracking pressure): the diagnosis asks "is this effect present",
-not "in which of two identical parts".
+get the same zeta, both check valves the same cracking pressure): the diagnosis first asks "is this effect
+present", not "in which of two identical parts"; the per-component variants (`*_each`, below) then ask it.
 
 Applying an effect only calls `Model.set` (options -> rebuild, parameters -> values), so every effect is one of
-the model extensions the components already offer:
+the model extensions the components already offer. The library (LIBRARY: screened in every round):
 
 | identifier               | component            | options switched on                 | fitted (main first)       |
 |--------------------------|----------------------|-------------------------------------|---------------------------|
@@ -22,10 +22,29 @@ the model extensions the components already offer:
 | pump_torque_loss         | ServoPump            | losses: coefficients                | C_f, M_0                  |
 | swash_lag                | ServoPump            | displacement: first_order           | f_bw                      |
 | accumulator_polytropic   | Accumulator          | -                                   | kappa                     |
+| load_damping             | Mass                 | -                                   | d                         |
+| accumulator_size         | Accumulator          | - (nominal alternative, not effect) | V0 (factor on nominal)    |
+
+`accumulator_size` is a nominal alternative (`nominal=True`): a nominal parameter off, not an effect. It is never
+the verdict; when it explains the record as well as an effect, the verdict is `ambiguous`, and when it alone
+explains it, `none` with `nominal_change`.
+
+Refinements (REFINEMENTS: tried only once their library effect is chosen and leaves a gap; a variant replaces it
+when it is significantly better, and the report names the library effect with `form`):
+
+| variant                    | refines                | fitted besides the library's                        |
+|----------------------------|------------------------|-----------------------------------------------------|
+| stribeck_friction_shape    | stribeck_friction      | c_H (decay), f_v (viscous)                          |
+| coulomb_friction_viscous   | coulomb_friction       | f_v                                                 |
+| cylinder_leakage_exponent  | cylinder_leakage       | n_leak (leakage: power; 1 laminar .. 0.5 turbulent) |
+| entrained_air_exponent     | entrained_air          | n_air (the bubbles' polytropic exponent)            |
+| line_losses_each           | line_losses            | one zeta per line                                   |
+| check_valve_cracking_each  | check_valve_cracking   | one p_open per check valve                          |
 
 Parameters that an effect fixes rather than fits (the viscous friction f_v and the Stribeck decay c_H of the
 friction effects, the polytropic exponent of the air bubbles) are not identifiable against the fitted ones on a
-working-cycle record; they are set to the values of the bench fits shipped in data/ and named in the report.
+working-cycle record; they are set to the values of the bench fits shipped in data/ and named in the report (the
+refinements free them when the record asks; uncertainty.py adds the bias they cause to the intervals).
 
 `typical` is a plausible magnitude of the effect on the 80/56 mm, 28 cm3/rev test rig; the hidden-effect data
 generator (scripts/make_hidden_effect_data.py) scales it by its --magnitude. `off` is the value at which the
@@ -34,7 +53,7 @@ effect vanishes (the screening linearises each effect about it).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from dcsim.api import Model
 from dcsim.core.component import Component, walk
@@ -55,6 +74,7 @@ class FitParam:
     scale: str = "log"  # 'log' (fit ln value) or 'lin'
     display: str = ""  # unit for reports and the augmented YAML
     doc: str = ""
+    relative: bool = False  # bounds, start, typical and off are factors on the model's own value (nominal changes)
 
     @property
     def display_unit(self) -> str:
@@ -74,17 +94,21 @@ class Effect:
     multimodal: bool = False  # shifts a resonance or switches a valve: scan the main parameter before the local fit
     signature: str = ""  # where the effect shows, for the report
     reveal: str = ""  # the excitation that reveals it, for 'ambiguous' suggestions
+    nominal: bool = False  # not an effect: a nominal parameter of the model changed (an alternative explanation)
+    refines: str = ""  # a free-form variant of this library effect, tried once that effect is chosen
+    each: bool = False  # one value per component instead of one shared value
 
     @property
     def main(self) -> FitParam:
         return self.params[0]
 
 
-def _p(name, unit, lo, hi, start, typical, off, scale="log", display="", doc=""):
-    return FitParam(name, unit, (lo, hi), start, typical, off, scale, display, doc)
+def _p(name, unit, lo, hi, start, typical, off, scale="log", display="", doc="", relative=False):
+    return FitParam(name, unit, (lo, hi), start, typical, off, scale, display, doc, relative)
 
 
-CYL, LINE, CV, PUMP, ACC = "DifferentialCylinder", "Line", "PilotCheckValve", "ServoPump", "Accumulator"
+CYL, LINE, CV, PUMP, ACC, MASS = ("DifferentialCylinder", "Line", "PilotCheckValve", "ServoPump", "Accumulator",
+                                  "Mass")
 F_V_FIXED = 1000.0  # N s/m, viscous seal friction (order of data/friction_cylinder_100kN.yaml's f_v)
 C_H_FIXED = 40.0  # s/m, Stribeck decay (data/friction_cylinder_100kN.yaml: 39.3 s/m)
 
@@ -157,7 +181,58 @@ EFFECTS: dict[str, Effect] = {e.id: e for e in [
            signature="the low-pressure line swings more with the oil exchanged (accumulator charging and "
                      "discharging)",
            reveal="long strokes that exchange much differential volume with the accumulator"),
+    Effect("load_damping", "Viscous damping of the load (guides, bearings, a hydraulic damper): F_d = d v",
+           (MASS,), (_p("d", "N*s/m", 10.0, 2e5, 2000.0, 8000.0, 0.0, "log", "N*s/m", "viscous damping"),),
+           signature="a chamber pressure difference proportional to the velocity, in both directions alike, with "
+                     "no step at reversal (unlike seal friction)",
+           reveal="strokes at several constant velocities: a force growing linearly with speed from zero"),
+    # nominal alternatives: not effects, but a nominal parameter off (they make the verdict 'ambiguous')
+    Effect("accumulator_size", "Accumulator gas volume other than nominal (size or precharge: p0 V0 sets the "
+                               "isothermal gas spring)",
+           (ACC,), (_p("V0", "m3", 0.4, 2.5, 1.0, 0.8, 1.0, "log", "L", "gas volume at precharge", True),),
+           nominal=True,
+           signature="the low-pressure line swings more (smaller gas volume) or less with the oil exchanged",
+           reveal="a slow (isothermal) and a fast (adiabatic) charge of the accumulator by the same volume: a "
+                  "smaller gas volume stiffens both alike, a polytropic gas law only the fast one; or read the "
+                  "precharge and size at the accumulator"),
+    # free-form variants of library effects (tried once the effect is chosen; their fixed parameters fitted too)
+    Effect("stribeck_friction_shape", "Stribeck friction with its curve shape free (decay c_H and viscous f_v fitted)",
+           (CYL,), (_p("F_H", "N", 1.0, 2e4, 300.0, 800.0, 0.0, "lin", "N", "static friction above Coulomb"),
+                    _p("F_C", "N", 1.0, 2e4, 300.0, 300.0, 0.0, "lin", "N", "Coulomb friction force"),
+                    _p("c_H", "s/m", 2.0, 500.0, C_H_FIXED, C_H_FIXED, 0.0, "log", "s/m", "Stribeck decay"),
+                    _p("f_v", "N*s/m", 10.0, 1e5, F_V_FIXED, F_V_FIXED, 0.0, "log", "N*s/m", "viscous friction")),
+           options={"friction": "stribeck"}, group="friction", refines="stribeck_friction",
+           signature="as stribeck_friction, with the friction-velocity curve's decay and slope from the record"),
+    Effect("coulomb_friction_viscous", "Coulomb friction with its viscous part f_v fitted",
+           (CYL,), (_p("F_C", "N", 1.0, 2e4, 300.0, 600.0, 0.0, "lin", "N", "Coulomb friction force"),
+                    _p("f_v", "N*s/m", 10.0, 1e5, F_V_FIXED, F_V_FIXED, 0.0, "log", "N*s/m", "viscous friction")),
+           options={"friction": "stribeck"}, fixed={"F_H": (0.0, "N")}, group="friction",
+           refines="coulomb_friction", signature="as coulomb_friction, with the viscous slope from the record"),
+    Effect("cylinder_leakage_exponent", "Internal leakage with a free exponent: Q_L = G_leak dp (|dp| / 100 bar)^"
+                                        "(n - 1), laminar (n = 1) to turbulent (n = 0.5)",
+           (CYL,), (_p("G_leak", "m3/s/Pa", 1e-15, 1e-10, 5e-13, 1.0 / 100 * L_MIN_BAR, 0.0, "log", "L/min/bar",
+                       "leakage conductance at 100 bar"),
+                    _p("n_leak", "1", 0.3, 1.2, 1.0, 1.0, 1.0, "lin", "1", "leakage exponent")),
+           options={"leakage": "power"}, refines="cylinder_leakage",
+           signature="as cylinder_leakage, with the flow-pressure law from the record"),
+    Effect("entrained_air_exponent", "Entrained air with the bubbles' polytropic exponent n_air fitted",
+           (CYL,), (_p("x_air", "1", 1e-4, 0.2, 5e-3, 0.03, 0.0, "log", "1", "undissolved air volume fraction"),
+                    _p("n_air", "1", 1.0, 1.4, 1.0, 1.2, 1.0, "lin", "1", "polytropic exponent of the bubbles")),
+           options={"bulk_modulus": "entrained_air"}, group="bulk_modulus", refines="entrained_air",
+           signature="as entrained_air, with the bubbles' gas law from the record"),
 ]}
+
+# per-component variants: one value per line, per check valve (where one shared value leaves structure)
+for _base in ("line_losses", "check_valve_cracking"):
+    _e = EFFECTS[_base]
+    EFFECTS[f"{_base}_each"] = replace(_e, id=f"{_base}_each", title=_e.title + ", one value per component",
+                                       refines=_base, each=True)
+
+LIBRARY = [e.id for e in EFFECTS.values() if not e.refines]  # screened in every round (nominal alternatives too)
+REFINEMENTS: dict[str, list] = {}
+for _e in EFFECTS.values():
+    if _e.refines:
+        REFINEMENTS.setdefault(_e.refines, []).append(_e.id)
 
 
 def value_from_magnitude(p: FitParam, magnitude: float) -> float:
@@ -222,16 +297,25 @@ def apply_effects(model: Model, effect_ids, values: dict | None = None) -> list[
                 for par, (val, _unit) in eff.fixed.items():
                     model.set(f"{c.path}.{par}", val)
         for p in eff.params:
-            keys = [f"{c.path}.{p.name}" for c in comps]
-            current = comps[0].values[p.name]
-            if keys[0] in values:
-                start = values[keys[0]]
-            elif already and _inside(current, p.bounds):
-                start = current  # the model already has this effect: refit from its value
-            else:
-                start = p.start
-            slots.append(Slot(eid, p, keys, float(start)))
+            for keys, comp in ([[f"{c.path}.{p.name}"], c] for c in comps) if eff.each else \
+                    [([f"{c.path}.{p.name}" for c in comps], comps[0])]:
+                slots.append(_slot(eid, p, keys, comp, already, values))
     return slots
+
+
+def _slot(eid, p: FitParam, keys, comp, already, values) -> Slot:
+    """One fitted parameter's slot: its range (made absolute for a nominal change) and its start value."""
+    current = comp.values[p.name]
+    if p.relative:  # a nominal change: the factors become values about the model's own one
+        p = replace(p, bounds=(p.bounds[0] * current, p.bounds[1] * current), start=p.start * current,
+                    typical=p.typical * current, off=p.off * current, relative=False)
+    if keys[0] in values:
+        start = values[keys[0]]
+    elif already and _inside(current, p.bounds):
+        start = current  # the model already has this effect: refit from its value
+    else:
+        start = p.start
+    return Slot(eid, p, keys, float(start))
 
 
 def _inside(v, bounds):
@@ -251,5 +335,5 @@ def yaml_quantity(value: float, p: FitParam):
     return f"{v:.5g} {unit}"
 
 
-__all__ = ["EFFECTS", "Effect", "FitParam", "value_from_magnitude", "L_MIN_BAR", "Slot", "components_of",
+__all__ = ["EFFECTS", "LIBRARY", "REFINEMENTS", "Effect", "FitParam", "value_from_magnitude", "L_MIN_BAR", "Slot", "components_of",
            "applicability", "apply_effects", "yaml_quantity"]

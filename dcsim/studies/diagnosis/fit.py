@@ -39,7 +39,7 @@ class Problem:
         self.meas = np.array([data.measurements[n] for n in data.names])
         self._cache: dict = {}
         self.theta = np.array([s.start for s in self.slots])
-        self.nuisance = None  # (S, train columns): initial-state sensitivities profiled out of every residual
+        self.nuisance = None  # (names, S, train columns, priors): nuisances profiled out of every residual
         self.lowpass = 0  # samples of a moving average applied to the residuals (continuation for multimodal fits)
 
     # -- parameter transforms ----------------------------------------------------------------------------
@@ -365,6 +365,7 @@ class Fitted:
     stderr: list = field(default_factory=list)
     screen: dict = field(default_factory=dict)
     iterations: int = 0
+    nuisance: dict = field(default_factory=dict)  # the profiled nuisance values {name: dx} at theta
 
     def values(self) -> dict:
         return {k: float(th) for s, th in zip(self.slots, self.theta) for k in s.keys}

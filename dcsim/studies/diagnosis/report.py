@@ -10,6 +10,7 @@ import numpy as np
 from dcsim.studies.diagnosis.decide import bic
 from dcsim.studies.diagnosis.effects import EFFECTS
 from dcsim.studies.diagnosis.fit import Fitted
+from dcsim.studies.diagnosis.nuisance import nuisance_values
 from dcsim.studies.diagnosis.settings import (AMBIG_MARGIN, EXPLAINED_RMS, EXPLAINED_SHARE, HOLDOUT_BLOCK,
                                               SIG_MARGIN)
 from dcsim.studies.diagnosis.statistics import count, holdout_mask, rms_table, whiteness
@@ -59,7 +60,7 @@ def rank_entry(e, current: Fitted, N, train_cols):
 
 
 def build_report(model_path, data, fit0: Fitted, current: Fitted, chosen, verdict, rounds, overturned, gap,
-                 rms_before, N, base, res0, stats) -> dict:
+                 rms_before, N, base, res0, stats, extra: dict | None = None) -> dict:
     """The report dict (diagnosis.json): the verdict, the fitted parameters, the ranking, the gap before and after,
     whiteness, noise, the rounds, how the run was initialised, timing and the settings."""
     names = data.names
@@ -70,11 +71,24 @@ def build_report(model_path, data, fit0: Fitted, current: Fitted, chosen, verdic
     ranking = sorted(rounds[-1]["ranking"], key=_ranking_order) if rounds else []
     hold_cols = np.flatnonzero(holdout_mask(data.t))
     n_hold = max(count(fit0.E, hold_cols), 1)
+    extra = extra or {}
+    info = extra.get("nuisance_info", {})
     report = {
         "model": str(model_path), "data": str(data.path), "sidecar": str(data.sidecar) if data.sidecar else None,
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
-        "effect": effect,
-        "effects": list(chosen) if changed else [],
+        "effect": library_name(effect),
+        "effects": [library_name(e) for e in chosen] if changed else [],
+        "form": list(chosen) if changed and any(EFFECTS[e].refines for e in chosen) else None,
+        "confidence": v.get("confidence") if changed else None,
+        "form_mismatch": bool(v.get("form_mismatch")) if changed else False,
+        "share_removed": v.get("share_removed"),
+        "residue": extra.get("residue") if changed else None,
+        "uncertainty": extra.get("uncertainty", {}) if changed else {},
+        "nuisance": {"before": nuisance_values(fit0.nuisance, info),
+                     "after": nuisance_values(after.nuisance, info),
+                     "note": "profiled beside every candidate (linearised about the model as is, with priors from "
+                             "usual tolerances): initial states, load mass, static force, bulk modulus, sensor "
+                             "offsets"},
         "verdict": ("effect" if changed else "ambiguous" if effect == "ambiguous" else
                     "unexplained" if v["verdict"] == "effect" else "none"),
         "explained": changed,
@@ -106,11 +120,17 @@ def build_report(model_path, data, fit0: Fitted, current: Fitted, chosen, verdic
     return report
 
 
+def library_name(effect: str) -> str:
+    """The library effect a free-form or per-component variant refines ('stribeck_friction_shape' ->
+    'stribeck_friction'), joined names kept."""
+    return " + ".join(EFFECTS[e].refines or e if e in EFFECTS else e for e in effect.split(" + "))
+
+
 def _effect_named(v: dict, chosen) -> str:
-    """What the report names: the chosen effects only when they explain the gap."""
+    """What the report names: the chosen effects only when they explain the gap (or most of it, in another form)."""
     if v["verdict"] == "ambiguous":
         return "ambiguous"
-    if v["verdict"] == "effect" and v.get("explained") and chosen:
+    if v["verdict"] == "effect" and (v.get("explained") or v.get("form_mismatch")) and chosen:
         return " + ".join(chosen)
     return "none"
 
@@ -158,6 +178,13 @@ def gap_text(rms, gap) -> str:
             + (f"; concentrated in {regs}" if regs else "") + (f"; windows {wins}" if wins else ""))
 
 
+def residue_text(w: dict) -> str:
+    sigs = ", ".join(f"{x['signal']} {100 * x['share']:.0f} %" for x in w.get("signals", [])[:3])
+    regs = ", ".join(f"{x['region'].replace('_', ' ')} x{x['concentration']:.1f}" for x in w.get("regions", [])[:2]
+                     if x["concentration"] > 1.2)
+    return (sigs or "-") + (f"; concentrated in {regs}" if regs else "")
+
+
 def format_report(r: dict) -> str:
     """The printed report: the gap, the ranking, the verdict, the files written, the timing."""
     lines = []
@@ -189,8 +216,22 @@ def format_report(r: dict) -> str:
         else:
             lines.append(f"  verdict: none ({r.get('reason') or 'no significant gap'}). The model is not changed.")
     else:
-        lines.append(f"  verdict: {eff} explains the gap: RMS {rb['overall']:.3g} -> {ra['overall']:.3g} "
-                     f"(held-out part {r['holdout']['rms_before']:.3g} -> {r['holdout']['rms_after']:.3g})")
+        how = ("explains the gap" if not r.get("form_mismatch") else
+               f"removes {100 * (r.get('share_removed') or 0):.0f} % of the gap but leaves structure (form mismatch: "
+               f"the record's {eff} has another form than the library's)")
+        lines.append(f"  verdict: {eff} {how}: RMS {rb['overall']:.3g} -> {ra['overall']:.3g} "
+                     f"(held-out part {r['holdout']['rms_before']:.3g} -> {r['holdout']['rms_after']:.3g}); "
+                     f"confidence {r.get('confidence')}")
+        if r.get("form_mismatch") and r.get("residue"):
+            lines.append("    residue left: " + residue_text(r["residue"]))
+        for k, u in (r.get("uncertainty") or {}).items():
+            lo, hi = u["ci95"]
+            f = r["params"].get(k, {})
+            scale = f["value"] and float(f["display"].split()[0]) / f["value"] if f.get("display") else 1.0
+            unit = f.get("display", "").split()[1] if len(f.get("display", "").split()) > 1 else ""
+            sens = ", ".join(f"{p} {c['change'] * scale:+.3g}" for p, c in u["sensitivity_to_fixed"].items())
+            lines.append(f"    {k}: 95 % interval {lo * scale:.4g} .. {hi * scale:.4g} {unit}"
+                         + (f" (incl. fixed secondary parameters over their range: {sens})" if sens else ""))
         lines.append(f"    fitted: {fmt_params(r['params'])}"
                      + (f"; fixed: {', '.join(f'{k} = {v}' for k, v in r['fixed'].items())}" if r["fixed"] else ""))
         worst = sorted(rb["signals"].items(), key=lambda kv: -kv[1])[:3]

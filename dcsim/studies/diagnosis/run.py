@@ -65,13 +65,15 @@ from dcsim.core.component import nearest
 from dcsim.foundations.jsonfile import write_json
 from dcsim.io.measured import read_measured
 from dcsim.studies.diagnosis.augmented import write_augmented_yaml
-from dcsim.studies.diagnosis.decide import bic, decide, effective_gain, screen_note, suggest_test
-from dcsim.studies.diagnosis.effects import EFFECTS, applicability
+from dcsim.studies.diagnosis.decide import (bic, decide, effective_gain, explains, grade, neff_fraction, screen_note,
+                                            suggest_test)
+from dcsim.studies.diagnosis.effects import EFFECTS, LIBRARY, REFINEMENTS, applicability
 from dcsim.studies.diagnosis.fit import Fitted, Problem
 from dcsim.studies.diagnosis.report import build_report, fmt_params, format_report, gap_text, rank_entry
 from dcsim.studies.diagnosis.settings import N_FULL, SIG_MARGIN, DiagnosisError, diagnosis_workers
-from dcsim.studies.diagnosis.statistics import (count, holdout_mask, initial_state_sensitivity, lag1, regions,
-                                                rms_table, where)
+from dcsim.studies.diagnosis.nuisance import nuisance_sensitivity
+from dcsim.studies.diagnosis.statistics import count, holdout_mask, lag1, regions, rms_table, where
+from dcsim.studies.diagnosis.uncertainty import parameter_uncertainty
 from dcsim.studies.diagnosis.workers import RecordFit, open_pool, run_tasks
 
 
@@ -105,15 +107,20 @@ def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=
     with pool:
         search = _search(pool, ctx, base, fit0, reg, pool_ids, max_effects, n_full, N, stats, log)
     chosen, current, verdict, rounds, overturned = search
-    explained = bool(verdict and verdict.get("verdict") == "effect" and verdict.get("explained"))
+    claimed = bool(verdict and verdict.get("verdict") == "effect"
+                   and (verdict.get("explained") or verdict.get("form_mismatch")))
     final_prob = after_res = None
-    if explained:
+    extra = {"nuisance_info": ctx.nuisance_info}
+    if claimed:
         final_prob = Problem(tuple(chosen), model_path, data, current.values(), overrides, rtol)
         final_prob.nuisance = ctx.nuisance
         after_res = final_prob.solution(current.theta)
         stats["simulations"] += 1
+        extra["uncertainty"] = parameter_uncertainty(final_prob, current.theta, ctx.train, current.stderr)
+        if verdict.get("form_mismatch"):
+            extra["residue"] = where(current.E, data, reg)
     report = build_report(model_path, data, fit0, current, chosen, verdict, rounds, overturned, gap, rms_before, N,
-                          base, res0, stats)
+                          base, res0, stats, extra)
     if out_dir is not None:
         _write_files(Path(out_dir), report, model_path, data, final_prob, current, fit0, gap, reg, res0, after_res,
                      plots)
@@ -125,7 +132,7 @@ def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=
 
 
 def _library_subset(effects) -> list:
-    pool_ids = list(effects) if effects else list(EFFECTS)
+    pool_ids = list(effects) if effects else list(LIBRARY)
     unknown = [e for e in pool_ids if e not in EFFECTS]
     if unknown:
         raise DiagnosisError(f"unknown effect(s) {', '.join(unknown)}{nearest(unknown[0], EFFECTS)}; the library: "
@@ -142,7 +149,8 @@ def probe_data(model_path, data_path, sidecar, allow_missing, overrides):
 
 
 def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem]:
-    """The record's fitting context and the model as is, with the initial states profiled out (nuisance)."""
+    """The record's fitting context and the model as is, with the nuisances (initial states, load, bulk modulus,
+    sensor offsets: nuisance.py) profiled out of every residual."""
     hold = holdout_mask(data.t)
     train_cols, hold_cols = np.flatnonzero(~hold), np.flatnonzero(hold)
     plain = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols)
@@ -151,9 +159,10 @@ def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem]:
     if E_raw is None:
         raise DiagnosisError(f"{model_path}: the model does not simulate the record {data.path} (IDAS failed); "
                              f"check the inputs and the initial state")
-    nuis_names, S = initial_state_sensitivity(base, E_raw)
-    nuisance = (nuis_names, S, train_cols) if nuis_names else None
+    nuis_names, S, priors, info = nuisance_sensitivity(base, E_raw)
+    nuisance = (nuis_names, S, train_cols, priors) if nuis_names else None
     ctx = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols, nuisance)
+    ctx.nuisance_info = info
     return ctx, ctx.problem((), None)
 
 
@@ -172,16 +181,65 @@ def _search(pool, ctx: RecordFit, base: Problem, fit0: Fitted, reg, pool_ids, ma
                                                       ctx.model_path, ctx.overrides, ctx.rtol, ctx.nuisance)
         rounds.append({"round": rnd, "base": list(chosen), "decision": decision["verdict"],
                        "ranking": [rank_entry(r, current, N, ctx.train) for r in ranking]})
-        verdict = decision
         if decision["verdict"] in ("none", "ambiguous"):
+            if verdict is not None and verdict.get("form_mismatch"):
+                verdict["next_round"] = decision.get("reason") or decision["verdict"]  # keep the graded claim
+            else:
+                verdict = decision
             break
         decision = _drop_redundant(pool, ctx, chosen, decision, N, stats, log, overturned)
+        decision = _refine(pool, ctx, decision, current, fit0, N, stats, log)
         verdict = decision
         chosen = list(decision["best"].effects)
         current = decision["best"]
         if decision.get("explained"):
             break
     return chosen, current, verdict, rounds, overturned
+
+
+def _refine(pool, ctx: RecordFit, decision, before: Fitted, fit0: Fitted, N, stats, log) -> dict:
+    """Free-form and per-component variants of the newly chosen effect (effects.REFINEMENTS: the Stribeck curve's
+    shape, the leakage exponent, one value per line or check valve): a variant replaces the effect when it is
+    significantly better (corrected BIC margin over SIG_MARGIN); the verdict's grade is then taken again. Tried
+    only when the library's form leaves a gap."""
+    best = decision["best"]
+    new = [e for e in best.effects if e not in before.effects]
+    if decision.get("explained") or len(new) != 1 or new[0] not in REFINEMENTS:
+        return decision  # explained as it is: the library's form is enough
+    vals = best.values()
+    specs = []
+    for variant in REFINEMENTS[new[0]]:
+        effects = tuple(variant if e == new[0] else e for e in best.effects)
+        try:
+            prob = ctx.problem(effects, vals)
+        except DiagnosisError:
+            continue
+        specs.append({"kind": "fit", "effects": effects, "values": vals,
+                      "theta": [vals.get(sl.keys[0], sl.start) for sl in prob.slots], "max_iter": 8})
+    c = neff(best)
+    tried = []
+    for spec, out in zip(specs, run_tasks(pool, specs)):
+        stats["simulations"] += out.get("runs", 0)
+        alt = out.get("fitted")
+        if alt is None:
+            continue
+        gain = c * (best.chi2_all - alt.chi2_all) - (alt.k - best.k) * math.log(max(c * N, 2))
+        tried.append({"effects": list(alt.effects), "corrected_bic_gain": round(gain, 1)})
+        log(f"  variant {' + '.join(alt.effects):40s} RMS {math.sqrt(alt.chi2_all / N):7.3f}  corrected BIC gain "
+            f"{gain:.1f}")
+        if gain > SIG_MARGIN and (decision.get("refined") is None or alt.chi2_all < best.chi2_all):
+            best = alt
+            decision = dict(decision, best=alt, effect=" + ".join(alt.effects), refined=list(alt.effects))
+    decision = dict(decision, variants=tried)
+    if decision.get("refined"):
+        explained, rms_after = explains(best, fit0, N)
+        decision.update(explained=explained, rms_after=round(rms_after, 4))
+        decision.update(grade(best, before, fit0, explained))
+    return decision
+
+
+def neff(f: Fitted) -> float:
+    return neff_fraction(lag1(f.E))
 
 
 def _drop_redundant(pool, ctx: RecordFit, chosen, decision, N, stats, log, overturned) -> dict:

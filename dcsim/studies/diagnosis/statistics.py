@@ -1,5 +1,6 @@
 """Statistics of the noise-normalised residuals: chi^2 and RMS tables, whiteness, where the excess sits (signals,
-time windows, operating regions), the held-out blocks, and the initial states profiled out as nuisance parameters."""
+time windows, operating regions), the held-out blocks, and the nuisances profiled out of every residual
+(their sensitivities: nuisance.py)."""
 from __future__ import annotations
 
 import math
@@ -168,37 +169,19 @@ def holdout_mask(t, block=HOLDOUT_BLOCK) -> np.ndarray:
     return (k % 3) == 1
 
 
-def initial_state_sensitivity(prob, E0):
-    """Sensitivities of the normalised residuals to the measured initial values of the held states (positions,
-    accumulator charge): {state: dE/dx0} by finite differences of the model as it is. Those initial values come
-    from a few noisy samples at the start of the record; left as they are, their error leaves a small systematic
-    residual over the whole record (an accumulator pressure 0.03 bar off stays off) that a candidate effect could
-    absorb. They are therefore profiled out of every residual, for the model as is and every candidate alike."""
-    dae = prob.replay.dae
-    fixed = [d for d in dae.x if d.steady == "fixed" and d.name in prob.replay.x0]
-    names, cols = [], []
-    for d in fixed:
-        h = 0.5 * prob.data.noise.get(d.name, 1e-3 * d.nominal)
-        x0 = dict(prob.replay.x0)
-        prob.replay.x0 = {**x0, d.name: x0[d.name] + h}
-        try:
-            res = prob.replay.run(prob.values(prob.theta))
-        finally:
-            prob.replay.x0 = x0
-        if res is None:
-            continue
-        names.append(d.name)
-        cols.append(((res.Y - prob.meas) / prob.sigma - E0) / h)
-    return names, (np.stack(cols, axis=-1) if cols else None)
-
-
-def profile_initial_states(E, names, S, train_cols):
-    """E with the best (linearised, least squares on the training samples) shift of the initial states applied:
-    (E + S dx0, {state: dx0})."""
+def profile_initial_states(E, names, S, train_cols, priors=None):
+    """E with the best (linearised, least squares on the training samples) shift of the nuisances applied:
+    (E + S dx, {nuisance: dx}). priors: 1-sigma prior of each dx (inf: free), a ridge that keeps a nuisance near
+    its nominal value unless the record clearly asks for more (nuisance.py)."""
     if S is None or not names:
         return E, {}
     A = np.nan_to_num(S[:, train_cols, :]).reshape(-1, len(names))
     b = np.nan_to_num(E[:, train_cols]).ravel()
+    if priors is not None:
+        w = np.where(np.isfinite(priors), 1.0 / np.asarray(priors, float), 0.0)
+        keep = w > 0
+        A = np.vstack([A, np.diag(w)[keep]])
+        b = np.concatenate([b, np.zeros(int(keep.sum()))])
     try:
         dx, *_ = np.linalg.lstsq(A, -b, rcond=None)
     except np.linalg.LinAlgError:

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dcsim.foundations.parallel import WorkerPool
+from dcsim.foundations.progress import CountBar
 from dcsim.solve.simulate import SimulationError
 from dcsim.studies.diagnosis.fit import Fitted, Problem, SubProblem
 from dcsim.studies.diagnosis.settings import DiagnosisError
@@ -30,8 +31,9 @@ class RecordFit:
     rtol: float
     train: np.ndarray  # training columns (samples)
     hold: np.ndarray  # held-out columns
-    nuisance: tuple | None = None  # (state names, sensitivities, training columns), see profile_initial_states
+    nuisance: tuple | None = None  # (names, sensitivities, training columns, priors), see profile_initial_states
     problems: dict = field(default_factory=dict)
+    nuisance_info: dict = field(default_factory=dict)  # what each nuisance is (nuisance.nuisance_sensitivity)
 
     def init_args(self) -> tuple:
         """The arguments of init_worker that rebuild this (without its cache) in a worker process."""
@@ -51,8 +53,10 @@ class RecordFit:
         E = prob.evaluate(theta)
         if E is None:
             return None
+        shift = getattr(prob.solution(theta), "x0_shift", {})
         return Fitted(prob.effects, prob.slots, np.asarray(theta, float), E, chi2(E, self.train),
-                      chi2(E, self.hold), chi2(E), prob.k, how, list(stderr or []), dict(screen or {}), iterations)
+                      chi2(E, self.hold), chi2(E), prob.k, how, list(stderr or []), dict(screen or {}), iterations,
+                      dict(shift))
 
 
 _WORKER: RecordFit | None = None  # this process's state as a worker (set by init_worker or use_in_process)
@@ -80,7 +84,9 @@ def run_tasks(pool: WorkerPool, specs: list) -> list:
     """The results of run_task for every spec, in order; an unexpected error in a task is raised here."""
     if not specs:
         return []
-    results = pool.map(run_task, specs)
+    bar = CountBar(len(specs), f"diagnosis: {specs[0]['kind']} candidates", "task")
+    results = pool.map(run_task, specs, lambda i, res: bar.update(res, failed=isinstance(res, BaseException)))
+    bar.close()
     for res in results:
         if isinstance(res, BaseException):
             raise res

@@ -24,11 +24,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from dcsim.io.csvdata import DataError, convert, meta_value, read_csv
+from dcsim.io.csvdata import DataError, convert, data_lines, meta_value, read_csv
 from dcsim.studies.fitting.check_valve import fit_check_valve, write_check_valve_yaml
 from dcsim.studies.fitting.friction import fit_stribeck, friction_from_measurement, write_stribeck_yaml
 from dcsim.studies.fitting.plots import plot_check_valve_fit, plot_friction_fit, plot_pump_fit, save_figure
 from dcsim.studies.fitting.pump import fit_pump_map, write_pump_map_yaml
+from dcsim.studies.fitting.robust import fit_without_outliers, outlier_line
 
 # display units of reports and plots: what a hydraulics engineer reads
 _SHOW = {"m3/s": "L/min", "Pa": "bar", "rad/s": "rpm", "K": "degC", "N": "kN", "N*m": "N*m", "m/s": "m/s",
@@ -53,6 +54,8 @@ def format_report(report: dict) -> str:
         lines.append(f"  {q}: R2 = {report['R2'][q]:.5f}, RMS = {_show(report['RMS'][q], units[q], True)}, "
                      f"worst error {_show(w['error'], units[q], True)} (measured {_show(w['measured'], units[q])}) "
                      f"at {at}")
+    if outlier_line(report):
+        lines.append(outlier_line(report))
     if "note" in report:
         lines.append(f"  note: {report['note']}")
     return "\n".join(lines)
@@ -66,9 +69,24 @@ def _in_file(path, func, *args, **kwargs):
         raise DataError(str(exc) if str(exc).startswith(str(path)) else f"{path}: {exc}") from exc
 
 
+def non_finite(obj, where="") -> list[str]:
+    """The keys of a report whose numbers are NaN or inf (R2 of a constant signal excepted: it has no variance)."""
+    if isinstance(obj, dict):
+        return [k for key, v in obj.items() if key != "R2" for k in non_finite(v, f"{where}{key}.")]
+    if isinstance(obj, (list, tuple)):
+        return [k for i, v in enumerate(obj) for k in non_finite(v, f"{where}{i}.")]
+    if isinstance(obj, (float, np.floating)) and not np.isfinite(obj):
+        return [where.rstrip(".")]
+    return []
+
+
 def _finish(report, csv_path, out_yaml, write, model, plot_png, plot, *plot_args):
     """Write the fitted model's YAML (`write(model, path, comment)`) and, with plot_png, its plot."""
     report["data"], report["yaml"] = str(csv_path), str(out_yaml)
+    bad = non_finite(report)
+    if bad:  # an outlier or a degenerate data set: nothing that is not a number is ever written
+        raise DataError(f"{csv_path}: the fit gave non-finite {', '.join(bad[:4])}; {out_yaml} not written "
+                        f"(check the data for outliers or too few distinct operating points)")
     write(model, out_yaml, comment=f"Fitted by dcsim.studies.fitting from {csv_path}\n{format_report(report)}")
     if plot_png:
         save_figure(plot(*plot_args), plot_png)
@@ -92,13 +110,24 @@ def fit_pump_file(csv_path, out_yaml, plot_png=None, orders=(3, 2, 2)) -> dict:
         if not np.all(np.isin(d["mode"], (-1.0, 1.0))):
             raise DataError(f"{csv_path}: column 'mode' must be +1 (pumping) or -1 (motoring)")
         dp = d["mode"] * np.abs(dp) * np.where(eps < 0, -1.0, 1.0)
-    lmap, report = _in_file(csv_path, fit_pump_map, eps, d["n"], dp, d["T"], d["Q_S"], d["M_S"],
-                            orders=orders, V_max=V_max, source=f"fitted to {csv_path}")
+    cols = (eps, d["n"], dp, d["T"], d["Q_S"], d["M_S"])
+
+    def fit(keep):
+        return _in_file(csv_path, fit_pump_map, *(c[keep] for c in cols), orders=orders, V_max=V_max,
+                        source=f"fitted to {csv_path}")
+
+    def residuals(lmap):
+        every = np.ones(eps.size, bool)
+        return [("Q_S", d["Q_S"] - lmap.flow_loss(eps, d["n"], dp, d["T"]), d["Q_S"], every),
+                ("M_S", d["M_S"] - lmap.torque_loss(eps, d["n"], dp, d["T"]), d["M_S"], every)]
+
+    lmap, report, keep = fit_without_outliers(fit, residuals, eps.size, data_lines(csv_path), csv_path)
     return _finish(report, csv_path, out_yaml, write_pump_map_yaml, lmap, plot_png, plot_pump_fit,
-                   lmap, eps, d["n"], dp, d["T"], d["Q_S"], d["M_S"])
+                   lmap, *(c[keep] for c in cols))
 
 
 # ---------------------------------------------------------------------------------------------------- friction
+V_MIN = 1e-3  # m/s: below it the friction force is anywhere in the breakaway band (fit_stribeck)
 _RAW = {"F": "N", "m": "kg", "xdd": "m/s2", "pA": "Pa", "pB": "Pa"}
 
 
@@ -113,9 +142,17 @@ def fit_friction_file(csv_path, out_yaml, plot_png=None) -> dict:
     else:
         missing = [n for n in _RAW if n not in d]
         raise DataError(f"{csv_path}: missing column(s) {', '.join(missing)} for Eq. 3 (or give 'F_R [kN]')")
-    params, report = _in_file(csv_path, fit_stribeck, d["v"], F_R, source=f"fitted to {csv_path}")
+    v = d["v"]
+
+    def fit(keep):
+        return _in_file(csv_path, fit_stribeck, v[keep], F_R[keep], v_min=V_MIN, source=f"fitted to {csv_path}")
+
+    def residuals(params):  # standstill points are not part of the fit (fit_stribeck leaves them out)
+        return [("F_R", F_R - params.force_exact(v), F_R, np.abs(v) >= V_MIN)]
+
+    params, report, keep = fit_without_outliers(fit, residuals, v.size, data_lines(csv_path), csv_path)
     return _finish(report, csv_path, out_yaml, write_stribeck_yaml, params, plot_png, plot_friction_fit,
-                   params, d["v"], F_R)
+                   params, v[keep], F_R[keep])
 
 
 # ---------------------------------------------------------------------------------------------------- check valve
@@ -124,7 +161,18 @@ def fit_check_valve_file(csv_path, out_yaml, plot_png=None, p_open=None) -> dict
     d, _ = read_csv(csv_path, required={"Q": "m3/s", "dp": "Pa", "direction": "1", "T": "K"})
     if not np.all(np.isin(d["direction"], (-1.0, 1.0))):
         raise DataError(f"{csv_path}: column 'direction' must be +1 (normal A_E -> B_E) or -1 (reverse)")
-    curve, report = _in_file(csv_path, fit_check_valve, d["Q"], d["dp"], d["direction"], d["T"], p_open=p_open,
-                             source=f"fitted to {csv_path}")
+    def fit(keep):
+        return _in_file(csv_path, fit_check_valve, d["Q"][keep], d["dp"][keep], d["direction"][keep],
+                        d["T"][keep], p_open=p_open, source=f"fitted to {csv_path}")
+
+    def residuals(curve):  # per direction; a closed valve (normal, Q <= 0) is not part of the fit
+        Q, dp, T = np.abs(d["Q"]), np.abs(d["dp"]), d["T"]
+        normal, reverse = (d["direction"] > 0) & (Q > 0), d["direction"] < 0
+        model = np.zeros_like(dp)
+        model[normal] = [curve.dp_normal(q, t) for q, t in zip(Q[normal], T[normal])]
+        model[reverse] = [curve.dp_reverse(q, t) for q, t in zip(Q[reverse], T[reverse])]
+        return [(name, dp - model, dp, sel) for name, sel in (("dp_normal", normal), ("dp_reverse", reverse))]
+
+    curve, report, keep = fit_without_outliers(fit, residuals, d["Q"].size, data_lines(csv_path), csv_path)
     return _finish(report, csv_path, out_yaml, write_check_valve_yaml, curve, plot_png,
-                   plot_check_valve_fit, curve, d)
+                   plot_check_valve_fit, curve, {k: v[keep] for k, v in d.items()})

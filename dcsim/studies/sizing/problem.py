@@ -13,6 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
+from dcsim.solve.cavitation import cavitation_report
 from dcsim.studies.sizing.setup import SizingSetup, loss_terms
 
 
@@ -83,11 +84,13 @@ def checks(sol, dev: dict, setup: SizingSetup) -> dict:
     p = sol[setup.line_pressure]
     return {
         "p_lp_min_bar": float(np.min(p) / 1e5), "p_lp_max_bar": float(np.max(p) / 1e5),
-        "within_bounds": bool(np.min(p) >= setup.p_min * (1 - 1e-3) and np.max(p) <= setup.p_max * (1 + 1e-3)),
+        "within_bounds": bool(np.min(p) >= setup.p_min * (1 - 1e-3) and np.max(p) <= setup.p_max * (1 + 1e-3)
+                              and not cavitation_report(sol)["occurred"]),
         "collocation_vs_idas_max_rel": float(max(dev.values())) if dev else 0.0,
         "collocation_vs_idas_worst_state": max(dev, key=dev.get) if dev else None,
         "collocation_vs_idas_line_rel": float(dev.get(setup.line_pressure, 0.0)),
         "periodicity_error_bar": float((p[-1] - p[0]) / 1e5),
+        "cavitation": cavitation_report(sol),  # a design that cavitates is infeasible, whatever the band says
     }
 
 
@@ -102,6 +105,8 @@ def combine(per_cycle: list[dict]) -> dict:
         "collocation_vs_idas_worst_state": worst["collocation_vs_idas_worst_state"],
         "collocation_vs_idas_line_rel": max(c["collocation_vs_idas_line_rel"] for c in per_cycle),
         "periodicity_error_bar": max((c["periodicity_error_bar"] for c in per_cycle), key=abs),
+        "cavitation": next((c["cavitation"] for c in per_cycle if c["cavitation"]["occurred"]),
+                           per_cycle[0]["cavitation"]),
     }
 
 
@@ -121,12 +126,29 @@ def binding(res, col, setup: SizingSetup) -> str:
     if p[hi] > setup.p_max * (1 + 1e-3):
         lines.append(f"low-pressure line above p_max = {setup.p_max / 1e5:.1f} bar: {p[hi] / 1e5:.2f} bar at "
                      f"t = {t[hi]:.2f} s")
-    at_bounds = [f"{n} at its {'upper' if abs(v - setup.design[n][1]) < 1e-6 * abs(setup.design[n][1]) else 'lower'}"
-                 f" bound" for n, v in res.params.items()
-                 if min(abs(v - setup.design[n][0]), abs(v - setup.design[n][1])) <= 1e-6 * max(abs(v), 1e-12)]
-    if at_bounds:
-        lines.append("design variables at their limits: " + ", ".join(at_bounds))
-    return "; ".join(lines) or "no bound violated at the last iterate"
+    lines.append("design variables: " + ", ".join(f"{n} {why}" for n, why in design_status(res.params, p,
+                                                                                          setup).items()))
+    return "; ".join(lines)
+
+
+def design_status(params: dict, p_line, setup: SizingSetup) -> dict:
+    """For each design variable, whether it binds and why: a compensator setting the line never reaches is
+    inactive (its value changes nothing, whatever bound the optimiser left it at), a charge pump's displacement
+    is fixed by periodicity (the line must end the cycle where it began), others are at a bound or interior."""
+    out = {}
+    for n, v in params.items():
+        lo, hi = setup.design[n]
+        at = "upper" if abs(v - hi) <= 1e-6 * max(abs(v), 1e-12) else "lower" if abs(v - lo) <= 1e-6 * max(
+            abs(v), 1e-12) else None
+        if n.endswith(".p_comp") and float(np.max(p_line)) < v:
+            out[n] = (f"inactive: the line stays below it ({float(np.max(p_line)) / 1e5:.2f} < {v / 1e5:.2f} bar), "
+                      f"so the compensator never acts")
+        elif n.endswith("charge_pump.V"):
+            out[n] = (f"{'at its ' + at + ' bound' if at else 'interior'}: follows from periodicity (the charge pump "
+                      f"must deliver the cycle's net differential volume and leakage for the line to come back)")
+        else:
+            out[n] = f"at its {at} bound (binds)" if at else "interior (set by the optimum)"
+    return out
 
 
 def energy_of(sol, term) -> float:

@@ -8,7 +8,7 @@ import numpy as np
 
 from dcsim.foundations.jsonfile import write_json
 from dcsim.studies.sizing.methods import sizing_method
-from dcsim.studies.sizing.problem import energy_of
+from dcsim.studies.sizing.problem import design_status, energy_of
 from dcsim.studies.sizing.setup import SizingError, SizingSetup, cycle_name, loss_terms
 
 
@@ -40,7 +40,9 @@ def build_report(model, cycles, setup, method, best, bases, check, front, wall) 
         "weight_J_per_L": entry["weight_J_per_L"], "loss_J": entry["loss_J"],
         **{k: entry[k] for k in ("p_lp_min_bar", "p_lp_max_bar", "within_bounds", "collocation_vs_idas_max_rel",
                                  "collocation_vs_idas_worst_state", "collocation_vs_idas_line_rel",
-                                 "periodicity_error_bar")},
+                                 "periodicity_error_bar", "cavitation") if k in entry},
+        # which design variables bind and which do not (from the IDAS run of the design: physics, not the mesh)
+        "design_status": design_status(res.params, sols[0][line], setup) if sols else {},
         "bounds_bar": [setup.p_min / 1e5, setup.p_max / 1e5],
         "p_lp_start_bar": float(res.x0[line] / 1e5),
         "per_cycle": entry["per_cycle"],
@@ -154,7 +156,10 @@ def format_report(r: dict) -> str:
               f"starts at {r['p_lp_start_bar']:.2f} bar, ends {r['periodicity_error_bar']:+.3f} bar from it",
               f"  initial design               {r['initial_losses_J'] / 1e3:8.3f} kJ, line {lo:.2f} .. {hi:.2f} bar, "
               f"ends {r['initial_periodicity_error_bar']:+.2f} bar from its start"
-              + (" (below 0 bar: the line runs dry; the model has no cavitation, read it as empty)" if lo < 0 else ""),
+              + (" (below 0 bar: the line runs dry)" if lo < 0 else ""),
+              *(f"  {name:<28} {why}" for name, why in (r.get("design_status") or {}).items()),
+              *([f"  CAVITATION: {r['cavitation']['where']} at t = {r['cavitation']['t_first_s']:.3f} s: infeasible"]
+                if (r.get("cavitation") or {}).get("occurred") else []),
               f"  collocation vs IDAS          line pressure {100 * r['collocation_vs_idas_line_rel']:.2f} % of its "
               f"range; largest {100 * r['collocation_vs_idas_max_rel']:.2f} % ({r['collocation_vs_idas_worst_state']})",
               "  Pareto front (weight J/L: losses kJ, accumulator L):"]

@@ -44,7 +44,9 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     try:
         method.begin()
         for w in weights:
-            entry, optimum = _solve_weight(method, cycles, setup, w, progress)
+            entry, optimum = _solve_weight(method, cycles, setup, w, progress, model.display_value)
+            if hasattr(progress, "update"):  # a progress bar (foundations/progress.py): one weight done
+                progress.update(failed=not entry["success"])
             front.append(entry)
             if optimum is not None:
                 found.append(optimum)
@@ -63,7 +65,7 @@ def size(model, cycle=None, out=None, weights=None, progress=print) -> dict:
     return report
 
 
-def _solve_weight(method, cycles, setup, weight, progress):
+def _solve_weight(method, cycles, setup, weight, progress, show=lambda k, v: f"{k} = {v:.4g}"):
     """One point of the Pareto front: (its entry, and (entry, results, IDAS runs, transcriptions) when the
     optimum was found and confirmed by IDAS, else None)."""
     if progress:
@@ -76,7 +78,7 @@ def _solve_weight(method, cycles, setup, weight, progress):
              "loss_J": float(sum(r.energy[t] for r in results for t in terms)), "size": cols[0].size}
     if progress:
         progress(f"    {res.status} in {res.iterations} IPOPT iterations, "
-                 + ", ".join(f"{k} = {v:.4g}" for k, v in res.params.items()))
+                 + ", ".join(show(k, v) for k, v in res.params.items()))  # in display units (L, cm3/rev)
     entry.update(solved.entry)
     if not res.success:
         entry["binding"] = "; ".join(f"{cycle_name(c)}: {binding(r, col, setup)}"

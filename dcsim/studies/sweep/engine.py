@@ -1,7 +1,9 @@
-"""The sweep engine: a parameter grid, one model loaded once per worker process, one row per point.
+"""The sweep engine: parameter points on dask workers, one model loaded once per worker, one row per point and cycle.
 
     rows = dcsim.sweep("models/test_rig_4q.yaml", None, {"acc.V0": ["1 L", "2 L"], "load.m": ["500 kg", "1 t"]})
     rows.to_csv("sweep.csv"); rows.plot("load.m", "E_loss_J", by="acc.V0")
+
+A spec file (spec.py, run by study.py) goes through the same run_tasks: dcsim.sweep("studies/rig_sweep.yaml").
 """
 from __future__ import annotations
 
@@ -17,10 +19,11 @@ import numpy as np
 
 from dcsim.api import Model
 from dcsim.cycles.cycle import Cycle
-from dcsim.foundations.parallel import WorkerDied, WorkerPool, default_workers, main_not_reimported
+from dcsim.foundations.parallel import WorkerDied, WorkerPool, default_workers, scheduler_address
+from dcsim.foundations.progress import CountBar
 from dcsim.studies.compare.fuel import FuelConstants
-from dcsim.studies.sweep.metrics import (check_picklable, default_metrics, metric_unit, needs_main,
-                                         normalise_metrics, reduce_metric)
+from dcsim.studies.sweep.metrics import (PointMetrics, check_picklable, default_metrics, metric_unit, metric_value,
+                                         normalise_metrics)
 from dcsim.studies.sweep.result import SweepResult
 
 
@@ -43,7 +46,7 @@ def grid_points(grid: dict, mode: str) -> tuple[list[tuple], list[dict]]:
     elif mode == "zip":
         lengths = {len(v) for v in values}
         if len(lengths) != 1:
-            raise ValueError(f"sweep(mode='zip'): every parameter needs as many values; got "
+            raise ValueError("sweep(mode='zip'): every parameter needs as many values; got "
                              + ", ".join(f"{k[0]}: {len(v)}" for k, v in zip(keys, values)))
         combos = zip(*values)
     else:
@@ -52,10 +55,10 @@ def grid_points(grid: dict, mode: str) -> tuple[list[tuple], list[dict]]:
 
 
 class PointRunner:
-    """One model, loaded once, run at many parameter points (in a worker process or in this one)."""
+    """One model, loaded once, run at many parameter points and cycles (on a worker or in this process)."""
 
     def __init__(self, spec: dict, model=None):
-        if spec.get("cwd"):
+        if spec.get("cwd") and Path(spec["cwd"]).is_dir():
             os.chdir(spec["cwd"])
         if model is None:
             # fluid.* changes the YAML's fluid defaults at load; everything else (parameters and options, nested
@@ -67,15 +70,16 @@ class PointRunner:
                 if not key.startswith("fluid."):
                     model.set(key, value)
         self.model = model
-        self.cycle = self.model.resolve_cycle(spec.get("cycle"))
+        self.cycles = [self.model.resolve_cycle(c) for c in spec.get("cycles", [None])]
+        self.cycle_names = spec.get("cycle_names")  # a 'cycle' column in each row (spec sweeps)
         self.keys = dict(spec["keys"])  # column -> names set together
         self.sim_kw = spec.get("simulate_kw") or {}
         self.metrics = spec.get("metrics") or {}
         self.defaults = spec.get("defaults", True)
+        self.low_pressure = spec.get("low_pressure")
         self.base: dict = {}
-        self.constants = None
-        if self.model.machine is not None:
-            self.constants = FuelConstants.from_mapping(self.model.data.get("fuel"))
+        self.constants = FuelConstants.from_mapping(self.model.data.get("fuel"))
+        self.machine_constants = self.constants if self.model.machine is not None else None
 
     def _current(self, name):
         comp_path, _, param = name.rpartition(".")
@@ -86,8 +90,11 @@ class PointRunner:
         for name, value in self.base.items():
             self.model.set(name, value)
 
-    def run(self, index: int, point: dict) -> dict:
+    def run(self, task) -> dict:
+        index, cycle_index, point = task
         row: dict = {"point": index}
+        if self.cycle_names is not None:
+            row["cycle"] = self.cycle_names[cycle_index]
         t0 = time.perf_counter()
         try:
             for column, value in point.items():
@@ -96,7 +103,7 @@ class PointRunner:
                         self.base[name] = self._current(name)
                     self.model.set(name, value)
                     row[column] = self._current(self.keys[column][0])
-            sol = self.model.simulate(self.cycle, **self.sim_kw)
+            sol = self.model.simulate(self.cycles[cycle_index], **self.sim_kw)
         except Exception as exc:  # one point's failure is that row's message, not the sweep's end
             for column, value in point.items():
                 row.setdefault(column, value)
@@ -104,23 +111,22 @@ class PointRunner:
             partial = getattr(exc, "partial", None)
             if partial is not None:
                 message += f" (reached t = {partial.t[-1]:.4g} s)"
-            row["error"] = message
-            row["point_s"] = time.perf_counter() - t0
+            row.update(status="failed", error=message, point_s=time.perf_counter() - t0)
             return row
         if self.defaults:
-            row.update(default_metrics(sol, self.constants))
+            row.update(default_metrics(sol, self.machine_constants))
         errors = self._user_metrics(sol, row)
-        row["error"] = "; ".join(errors) or None
-        row["point_s"] = time.perf_counter() - t0
+        row.update(status="ok", error="; ".join(errors) or None, point_s=time.perf_counter() - t0)
         row["_units"] = self.units(sol)
         return row
 
     def _user_metrics(self, sol, row: dict) -> list[str]:
         """Add the user metrics to the row; a metric that fails is NaN and one message."""
         errors = []
+        ctx = PointMetrics(sol, self.constants, self.low_pressure)
         for name, metric in self.metrics.items():
             try:
-                value = reduce_metric(metric, sol) if isinstance(metric, str) else metric(sol)
+                value = metric_value(metric, ctx)
                 if isinstance(value, dict):
                     row.update({f"{name}.{k}": float(v) for k, v in value.items()})
                 else:
@@ -141,9 +147,11 @@ class PointRunner:
         for name, metric in self.metrics.items():
             if isinstance(metric, str):
                 try:
-                    units[name] = metric_unit(metric, sol)
+                    unit = metric_unit(metric, sol)
                 except Exception:
-                    pass
+                    continue
+                if unit:
+                    units[name] = unit
         return units
 
 
@@ -160,87 +168,106 @@ def _worker_init(spec):
 
 
 def _worker_run(task):
-    index, point = task
     if "error" in _WORKER:
-        return {"point": index, **point, "error": f"worker could not load the model: {_WORKER['error']}"}
-    return _WORKER["runner"].run(index, point)
+        index, _, point = task
+        return {"point": index, **point, "status": "failed",
+                "error": f"worker could not load the model: {_WORKER['error']}"}
+    return _WORKER["runner"].run(task)
 
 
-class Progress:
-    """A tqdm bar when tqdm is installed, else one line on stderr; nothing when disabled."""
-
-    def __init__(self, n: int, enabled: bool):
-        self.n, self.done, self.failed, self.t0 = n, 0, 0, time.perf_counter()
-        self.enabled, self.bar = enabled, None
-        if enabled:
-            try:
-                from tqdm import tqdm
-
-                self.bar = tqdm(total=n, desc="sweep", unit="point", file=sys.stderr)
-            except ImportError:
-                self.bar = None
-
-    def update(self, row):
-        self.done += 1
-        self.failed += bool(row.get("error"))
-        if not self.enabled:
-            return
-        if self.bar is not None:
-            self.bar.update(1)
-            self.bar.set_postfix(failed=self.failed)
-            return
-        sys.stderr.write(f"\r  sweep: {self.done}/{self.n} points, {self.failed} failed, "
-                         f"{time.perf_counter() - self.t0:.1f} s")
-        if self.done == self.n:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-    def close(self):
-        if self.bar is not None:
-            self.bar.close()
-
-
-def sweep(model, cycle=None, grid: dict | None = None, metrics=None, processes: int | None = None,
-          progress: bool = True, mode: str = "product", system: str | None = None, overrides: dict | None = None,
-          defaults: bool = True, **simulate_kw) -> SweepResult:
-    """Simulate a model at every point of a parameter grid, each point in a worker process; returns the rows.
+def sweep_grid(model, cycle=None, grid: dict | None = None, metrics=None, processes: int | None = None,
+               progress: bool = True, mode: str = "product", system: str | None = None,
+               overrides: dict | None = None, defaults: bool = True, scheduler: str | None = None,
+               **simulate_kw) -> SweepResult:
+    """Simulate a model at every point of a parameter grid on dask workers; returns the rows.
 
     model: a model YAML path (or a Model loaded from one: its path, system and the parameters set on it are used).
     cycle: a cycle path or Cycle (None: the model's run.cycle). grid: {'comp.param': [values]} with SI numbers or
     unit strings ('80 cm3/rev'); a tuple key sets several parameters to each value (both boom pumps, say).
     mode: 'product' (full factorial) or 'zip' (the i-th values together).
     metrics: added to the defaults (energy in/out/losses by kind [J], closure, V_S [ml] for a machine, wall time):
-    functions f(sol) -> float (or a dict of floats), top-level in an importable module, or strings
-    'reduction:variable' with reduction max, min, mean, ptp, absmax, rms, final, initial or integral.
-    processes: worker processes (default: one per point up to the CPU count); 1 runs here, in this process.
+    named metrics ('p_max_bar'), expressions ('max(cyl.pA) / 1e5'), strings 'reduction:variable' or functions
+    f(sol) -> float (or a dict of floats).
+    processes: worker processes of the embedded dask LocalCluster (default: one per point up to the CPU count);
+    1 runs here, in this process. scheduler: a dask scheduler address (tcp://host:8786) to run on instead.
     Each worker loads the model once and changes parameters with Model.set, so nothing is rebuilt between points
     (except for a structural parameter, which Model.set rebuilds by itself).
     simulate_kw: passed to Model.simulate (t_end, dt, steady_start, rtol, ...).
-    A point that fails keeps its row with the message in 'error' and NaN metrics; the sweep goes on.
+    A point that fails keeps its row with status 'failed', the message in 'error' and NaN metrics.
     """
     keys, points = grid_points(grid or {}, mode)
     metric_specs = normalise_metrics(metrics)
     local_model, model_path, system_name, base_overrides = _model_source(model, system, overrides, processes)
     if local_model is not None:
         processes = 1
-    spec = {"model": model_path, "system": system_name,
-            "overrides": base_overrides, "cycle": _cycle_for_workers(cycle, processes), "keys": keys,
-            "metrics": metric_specs, "simulate_kw": simulate_kw, "defaults": defaults, "cwd": os.getcwd()}
-    n_proc = default_workers(len(points)) if processes is None else max(1, int(processes))
-    bar = Progress(len(points), progress)
-    try:
-        if n_proc == 1:
-            rows = _run_here(spec, points, local_model, bar)
-        else:
-            check_picklable(metric_specs)
-            rows = _run_pool(spec, points, n_proc, bar)
-    finally:
-        bar.close()
+    spec = {"model": model_path, "system": system_name, "overrides": base_overrides,
+            "cycles": [_cycle_for_workers(cycle, processes)], "keys": keys, "metrics": metric_specs,
+            "simulate_kw": simulate_kw, "defaults": defaults, "cwd": os.getcwd()}
+    tasks = [(i, 0, p) for i, p in enumerate(points)]
+    rows = run_tasks(spec, tasks, processes, scheduler, progress=progress, local_model=local_model)
     rows.sort(key=lambda r: r["point"])
+    return make_result(rows, keys)
+
+
+def make_result(rows, keys) -> SweepResult:
     units: dict = {}
     for r in rows:
         units.update(r.pop("_units", {}) or {})
     return SweepResult(rows, [k[0] for k in keys], units, {k[0]: k[1] for k in keys})
+
+
+def run_tasks(spec: dict, tasks: list, processes: int | None, scheduler: str | None, progress=True,
+              local_model=None, on_row=None, already: int = 0, batch: int | None = None,
+              info: dict | None = None) -> list[dict]:
+    """Run (point, cycle, values) tasks on the workers (or here); each row goes to on_row as it arrives."""
+    bar = CountBar(len(tasks), "sweep" + (f" (+{already} done before)" if already else ""), "point", progress)
+    rows: list = []
+
+    def collect(i, result):
+        index, cycle_index, point = tasks[i]
+        if isinstance(result, BaseException):
+            why = str(result) if isinstance(result, WorkerDied) else f"{type(result).__name__}: {result}"
+            result = {"point": index, **point, "status": "failed", "error": why}
+            if spec.get("cycle_names") is not None:
+                result["cycle"] = spec["cycle_names"][cycle_index]
+        rows.append(result)
+        if on_row is not None:
+            on_row(result)
+        bar.update(result)
+
+    address = scheduler_address(scheduler)
+    n_proc = default_workers(len(tasks)) if processes is None else max(1, int(processes))
+    if not tasks:
+        return rows
+    if local_model is not None or (n_proc == 1 and address is None):
+        if info is not None:
+            info.update(workers=1, batch=1, scheduler="this process", dashboard=None)
+        runner = PointRunner(spec, model=local_model)
+        try:
+            for i, task in enumerate(tasks):
+                collect(i, runner.run(task))
+        finally:
+            if local_model is not None:
+                runner.restore()  # the caller's model keeps its own parameters
+        return rows
+    check_picklable(spec["metrics"])
+    with WorkerPool(n_proc, _worker_init, (spec,), scheduler=address) as pool:
+        client = pool.start()
+        n_workers = len(client.scheduler_info().get("workers", {})) or n_proc
+        # a few batches per worker: fewer round trips, yet the load stays balanced and a dead worker loses little
+        pool.batch = batch or max(1, min(8, len(tasks) // (4 * n_workers)))
+        where = f"scheduler {address}" if address else "a local cluster"
+        line = (f"  sweep: {len(tasks)} points on {n_workers} workers ({where}), batches of {pool.batch}; "
+                f"dashboard {pool.dashboard_link or 'none (install bokeh)'}")
+        if bar.enabled:
+            bar.write(line)
+        elif progress:  # a log file too should say where the points ran and where to watch them
+            print(line, file=sys.stderr, flush=True)
+        if info is not None:
+            info.update(workers=n_workers, batch=pool.batch, scheduler=address or "local",
+                        dashboard=pool.dashboard_link)
+        pool.map(_worker_run, tasks, collect)
+    return rows
 
 
 def _model_source(model, system, overrides, processes):
@@ -267,37 +294,3 @@ def _cycle_for_workers(cycle, processes):
                 return str(Path(cycle.source).resolve())
             raise ValueError("sweep: this Cycle does not pickle for worker processes; pass its YAML path") from None
     return cycle
-
-
-def _run_here(spec, points, local_model, bar) -> list[dict]:
-    runner = PointRunner(spec, model=local_model)
-    rows = []
-    try:
-        for i, point in enumerate(points):
-            rows.append(runner.run(i, point))
-            bar.update(rows[-1])
-    finally:
-        if local_model is not None:
-            runner.restore()  # the caller's model keeps its own parameters
-    return rows
-
-
-def _run_pool(spec, points, n_proc, bar) -> list[dict]:
-    needed = needs_main(spec["metrics"])
-    rows: list = [None] * len(points)
-
-    def collect(i, result):
-        if isinstance(result, WorkerDied):
-            result = {"point": i, **points[i], "error": f"{result} (a script whose metric functions sweep() uses "
-                      f"must call it under `if __name__ == '__main__':`, since each worker imports the script "
-                      f"again to find them; or use processes=1)"}
-        elif isinstance(result, Exception):
-            result = {"point": i, **points[i], "error": f"{type(result).__name__}: {result}"}
-        rows[i] = result
-        bar.update(result)
-
-    # __main__ stays hidden while the pool runs: the pool spawns its workers as tasks arrive, and none of them
-    # should run the calling script again (unless a metric lives there)
-    with main_not_reimported(needed), WorkerPool(n_proc, _worker_init, (spec,), main_needed=needed) as pool:
-        pool.map(_worker_run, list(enumerate(points)), collect)
-    return rows

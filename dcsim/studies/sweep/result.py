@@ -16,8 +16,8 @@ class SweepResult(list):
     """The rows of a sweep (a list of dicts, one per point, in grid order), with a table view and CSV.
 
     Each row: 'point', the parameter columns (SI values as the model used them), the metrics, 'error' (None or
-    the message) and 'point_s' (wall time of the point). `units` holds the SI unit of the parameter columns and
-    string metrics; metric names end in their unit (_J, _ml, _s)."""
+    the message), 'status' ('ok' or 'failed') and 'point_s' (wall time of the point). `units` holds the SI unit
+    of the parameter columns and string metrics; metric names end in their unit (_J, _ml, _s)."""
 
     def __init__(self, rows, params, units, linked=None):
         super().__init__(rows)
@@ -29,12 +29,12 @@ class SweepResult(list):
     def columns(self) -> list[str]:
         cols = ["point", *self.params]
         for r in self:
-            cols += [k for k in r if k not in cols and k not in ("error", "point_s")]
-        return cols + ["point_s", "error"]
+            cols += [k for k in r if k not in cols and k not in ("status", "error", "point_s")]
+        return cols + ["point_s", "status", "error"]
 
     @property
     def errors(self) -> list[dict]:
-        """The rows whose point failed."""
+        """The rows with a message: the point failed (status 'failed') or one of its metrics did."""
         return [r for r in self if r.get("error")]
 
     def column(self, name) -> np.ndarray:

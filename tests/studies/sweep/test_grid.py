@@ -1,5 +1,5 @@
-"""dcsim.sweep: a parameter grid on the test rig in worker processes gives the numbers of sequential runs, keeps a
-failing point's error in its row, and shows the physics (a heavier load needs a higher holding pressure)."""
+"""dcsim.sweep with a grid: the test rig's points on a local dask cluster give the numbers of sequential runs, keep a
+failing point's error in its row, and show the physics (a heavier load needs a higher holding pressure)."""
 from __future__ import annotations
 
 import csv
@@ -27,10 +27,15 @@ def broken_metric(sol) -> float:
     return sol["no.such_variable"]
 
 
+METRICS = {"rod_stroke": rod_stroke, "mean:cyl.pA": "mean:cyl.pA", "p_max_bar": "p_max_bar",
+           "x_end_mm": lambda sol: 1e3 * sol["cyl.rod.x"][-1]}  # a lambda travels to the workers (cloudpickle)
+
+
 @pytest.fixture(scope="module")
-def parallel():
-    return dcsim.sweep(RIG, CYCLE, GRID, metrics=[rod_stroke, "mean:cyl.pA"], processes=2, progress=False,
-                       t_end=T_END)
+def parallel(cluster_address):
+    """The grid on two dask worker processes (the shared warm cluster; the embedded LocalCluster that
+    processes=2 starts is tested by test_a_script_without_main_guard_can_sweep)."""
+    return dcsim.sweep(RIG, CYCLE, GRID, metrics=METRICS, progress=False, t_end=T_END, scheduler=cluster_address)
 
 
 def test_grid_order_and_values(parallel):
@@ -56,12 +61,14 @@ def test_parallel_equals_sequential(parallel):
         assert row["loss_check_valves_J"] == pytest.approx(led["losses"]["check_valves"], rel=1e-9)
         assert row["mean:cyl.pA"] == pytest.approx(float(np.mean(sol["cyl.pA"])), rel=1e-9)
         assert row["rod_stroke"] == pytest.approx(rod_stroke(sol), rel=1e-9)
+        assert row["x_end_mm"] == pytest.approx(1e3 * sol["cyl.rod.x"][-1], rel=1e-9)
+        # p_max_bar: the highest node pressure; on this rig the cylinder's A side while it lifts
+        assert row["p_max_bar"] == pytest.approx(max(sol["cyl.pA"].max(), sol["cyl.pB"].max()) / 1e5, rel=1e-9)
         assert abs(row["closure_rel"]) < 1e-6
 
 
 def test_in_process_equals_parallel(parallel):
-    here = dcsim.sweep(RIG, CYCLE, GRID, metrics=[rod_stroke, "mean:cyl.pA"], processes=1, progress=False,
-                       t_end=T_END)
+    here = dcsim.sweep(RIG, CYCLE, GRID, metrics=METRICS, processes=1, progress=False, t_end=T_END)
     for a, b in zip(here, parallel):
         for key in ("E_in_J", "E_out_J", "E_loss_J", "mean:cyl.pA", "rod_stroke"):
             assert a[key] == pytest.approx(b[key], rel=1e-9), key
@@ -80,11 +87,11 @@ def test_heavier_load_needs_higher_pressure_and_more_work(parallel):
 
 
 def test_failing_point_is_kept_in_its_row():
-    rows = dcsim.sweep(RIG, CYCLE, {"load.m": ["1000 kg", "12 bar"]}, metrics=[broken_metric], processes=2,
+    rows = dcsim.sweep(RIG, CYCLE, {"load.m": ["1000 kg", "12 bar"]}, metrics=[broken_metric], processes=1,
                        progress=False, t_end=0.5)
     good, bad = rows
     assert "ModelError" in bad["error"] and "not convertible to 'kg'" in bad["error"]
-    assert "E_in_J" not in bad
+    assert "E_in_J" not in bad and bad["status"] == "failed" and good["status"] == "ok"
     assert good["E_in_J"] > 0  # the other point ran
     assert "metric broken_metric" in good["error"] and math.isnan(good["broken_metric"])
     assert rows.errors == [good, bad]
@@ -108,8 +115,8 @@ def test_zip_mode_and_linked_parameters(tmp_path):
 def test_mistakes_are_reported_before_any_run():
     with pytest.raises(ValueError, match="zip"):
         dcsim.sweep(RIG, CYCLE, {"load.m": [1, 2], "pump.V_max": [1]}, mode="zip")
-    with pytest.raises(ValueError, match="lambda"):
-        dcsim.sweep(RIG, CYCLE, {"load.m": [900, 1000]}, metrics={"x": lambda sol: 1.0}, processes=2)
+    with pytest.raises(ValueError, match="not allowed"):
+        dcsim.sweep(RIG, CYCLE, {"load.m": [900]}, metrics={"x": "max(cyl.pA) if 1 else 0"})
     with pytest.raises(ValueError, match="reduction"):
         dcsim.sweep(RIG, CYCLE, {"load.m": [900]}, metrics=["biggest:cyl.pA"])
     with pytest.raises(ValueError, match="empty"):
@@ -117,28 +124,31 @@ def test_mistakes_are_reported_before_any_run():
 
 
 def test_a_script_without_main_guard_can_sweep(tmp_path):
-    """Spawned workers do not re-run the calling script (no `if __name__ == '__main__':` needed) unless one of
-    its own functions is a metric."""
+    """The embedded LocalCluster (processes=2): its spawned workers do not re-run the calling script (no
+    `if __name__ == '__main__':` needed), and a metric function defined in the script still reaches them."""
     import subprocess
     import sys
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     script = tmp_path / "sweep_script.py"
     script.write_text("import dcsim\nprint('script body ran')\n"
+                      "def stroke_mm(sol):\n    return 1e3 * (sol['cyl.rod.x'][-1] - sol['cyl.rod.x'][0])\n"
                       f"rows = dcsim.sweep({str(root / RIG)!r}, None, {{'load.m': ['800 kg', '1500 kg']}}, "
-                      "processes=2, progress=False, t_end=0.3)\n"
-                      "print('errors', [r['error'] for r in rows])\n")
+                      "metrics=[stroke_mm], processes=2, progress=False, t_end=0.3)\n"
+                      "print('errors', [r['error'] for r in rows])\n"
+                      "print('strokes', [r['stroke_mm'] > 0 for r in rows])\n")
     done = subprocess.run([sys.executable, str(script)], cwd=root, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("script body ran") == 1  # not again in the two workers
-    assert "errors [None, None]" in done.stdout
+    assert "errors [None, None]" in done.stdout and "strokes [True, True]" in done.stdout
 
 
-def test_options_set_on_the_model_reach_the_worker_processes():
+def test_options_set_on_the_model_reach_the_worker_processes(cluster_address):
     model = dcsim.load_model(RIG)
     model.set("pump.displacement", "first_order")  # an option: it changes the equations, not a parameter value
-    rows = dcsim.sweep(model, CYCLE, {"load.m": ["800 kg", "1500 kg"]}, processes=2, progress=False, t_end=T_END)
+    rows = dcsim.sweep(model, CYCLE, {"load.m": ["800 kg", "1500 kg"]}, progress=False, t_end=T_END,
+                       scheduler=cluster_address)
     ideal = dcsim.load_model(RIG)
     for row in rows:
         assert row["error"] is None, row["error"]

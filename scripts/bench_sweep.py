@@ -1,0 +1,40 @@
+"""Sweep throughput: points per second on 1 and 2 workers (the test rig, the first 2 s of its sine cycle).
+
+    python scripts/bench_sweep.py [--points 24] [--workers 1 2]
+
+Prints, per worker count, the wall time of the whole sweep (cluster start and model loading included) and the
+rate once the workers are warm (points after each worker's first, over the time after the first row arrived).
+"""
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import dcsim
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--points", type=int, default=24)
+    ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    args = ap.parse_args()
+    spec = {"model": str(ROOT / "models/test_rig_dc.yaml"), "cycles": [str(ROOT / "cycles/test_rig_sine.yaml")],
+            "t_end": "2 s", "batch": 1, "metrics": ["E_loss_J", "p_max_bar"],
+            "parameters": {"load.m": {"range": ["800 kg", "1500 kg"], "count": args.points}}}
+    for n in args.workers:
+        with tempfile.TemporaryDirectory() as out:
+            t0 = time.perf_counter()
+            rows = dcsim.sweep(spec, out=out, processes=n, progress=False)
+            wall = time.perf_counter() - t0
+        point_s = sorted(r["wall_s"] for r in rows)
+        warm = sum(point_s[n:]) / max(len(point_s) - n, 1)  # each worker's first point loads and compiles
+        print(f"{n} worker(s): {len(rows)} points in {wall:.1f} s = {len(rows) / wall:.2f} points/s overall; "
+              f"warm {1 / warm:.1f} points/s per worker ({warm * 1e3:.0f} ms a point)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,37 @@
+"""The validation suite against Hopsan's stored results runs and every scored case is within its limits."""
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _runner():
+    spec = importlib.util.spec_from_file_location("validation_run", ROOT / "validation" / "run.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_validation_runner_passes_and_writes_its_report(tmp_path):
+    run = _runner()
+    assert run.case_names()  # at least one case
+    assert run.main(["--out", str(tmp_path)]) == 0
+    report = json.loads((tmp_path / "validation.json").read_text())
+    for case in report["cases"]:
+        for var in case["variables"].values():
+            assert var["window_share"] > 0.5  # the score covers most of the record
+        if case["scored"]:
+            assert case["rms_pct"] <= report["rms_limit_pct"] and case["steady_pct"] <= report["steady_limit_pct"]
+
+
+def test_reference_files_are_hopsan_data_unchanged():
+    """The copied .hvd files are plain numeric tables with Hopsan's column count (no edits, no headers)."""
+    run = _runner()
+    for name in run.case_names():
+        case = run.load_case(name)
+        ref = run.read_reference(case.DATA)
+        assert ref.shape[1] == max(case.COLUMNS.values()) + 1 and ref.shape[0] > 100
+        assert (ref[1:, 0] > ref[:-1, 0]).all()  # time increases

@@ -1,0 +1,89 @@
+"""Run dcsim's rebuilds of Hopsan's validation cases and compare them with Hopsan's stored results.
+
+    python validation/run.py [--out DIR] [CASE ...]
+
+For each case (a module in validation/cases/) it simulates the dcsim model, reads Hopsan's reference file from
+validation/hopsan_data/ (copied unchanged, see ORIGIN.md), interpolates dcsim onto Hopsan's sample times and
+reports, for each scored variable, the RMS and the largest error as % of the reference's range over the window
+where the laws agree, and the steady values. Writes DIR/validation.json (default validation/results/) and prints a
+table; exits 1 when a scored case misses 2 % (RMS) or 1 % (steady values).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+RMS_LIMIT, STEADY_LIMIT = 2.0, 1.0  # % of range (RMS), % of the steady value
+
+
+def load_case(name: str):
+    if str(HERE / "cases") not in sys.path:  # the cases share helpers in cases/_common.py
+        sys.path.insert(0, str(HERE / "cases"))
+    spec = importlib.util.spec_from_file_location(f"validation_case_{name}", HERE / "cases" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def case_names() -> list[str]:
+    return sorted(p.stem for p in (HERE / "cases").glob("*.py") if not p.stem.startswith("_"))
+
+
+def read_reference(name: str) -> np.ndarray:
+    return np.loadtxt(HERE / "hopsan_data" / name, delimiter=",")
+
+
+def compare(case) -> dict:
+    ref = read_reference(case.DATA)
+    t_ref = ref[:, 0]
+    sol = case.simulate()
+    keep = case.window(t_ref)
+    rows = {}
+    for var, label in case.SCORED.items():
+        r = ref[:, case.COLUMNS[var]]
+        d = case.SIGN.get(var, 1.0) * np.interp(t_ref, sol.t, sol[var])
+        span = float(np.ptp(r)) or 1.0
+        err = (d - r)[keep] / span * 100
+        steady = []
+        for ts in case.STEADY.get(var, []):
+            r_s, d_s = float(np.interp(ts, t_ref, r)), float(np.interp(ts, t_ref, d))
+            rel = abs(d_s - r_s) / max(abs(r_s), 1e-3 * span) * 100  # a zero reference: % of 1e-3 range
+            steady.append({"t_s": ts, "hopsan": r_s, "dcsim": d_s, "error_pct": rel})
+        rows[var] = {"label": label, "rms_pct_of_range": float(np.sqrt(np.mean(err ** 2))),
+                     "max_pct_of_range": float(np.max(np.abs(err))), "range": span, "steady": steady,
+                     "window_share": float(keep.mean())}
+    worst_rms = max(v["rms_pct_of_range"] for v in rows.values())
+    worst_steady = max((s["error_pct"] for v in rows.values() for s in v["steady"]), default=0.0)
+    return {"case": case.NAME, "data": case.DATA, "variables": rows, "rms_pct": worst_rms,
+            "steady_pct": worst_steady, "scored": getattr(case, "SCORED_IN_TABLE", True),
+            "passed": worst_rms <= RMS_LIMIT and worst_steady <= STEADY_LIMIT}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("cases", nargs="*", help=f"cases to run (default all: {', '.join(case_names())})")
+    ap.add_argument("--out", default=str(HERE / "results"), help="directory for validation.json")
+    args = ap.parse_args(argv)
+    sys.path.insert(0, str(HERE.parent))
+    from dcsim.foundations.jsonfile import write_json
+
+    results = [compare(load_case(name)) for name in (args.cases or case_names())]
+    print(f"{'case':60s} {'RMS % range':>12s} {'max % range':>12s} {'steady %':>9s}  verdict")
+    for res in results:
+        worst_max = max(v["max_pct_of_range"] for v in res["variables"].values())
+        verdict = "pass" if res["passed"] else ("FAIL" if res["scored"] else "not scored")
+        print(f"{res['case']:60s} {res['rms_pct']:12.3f} {worst_max:12.3f} {res['steady_pct']:9.3f}  {verdict}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "validation.json", {"rms_limit_pct": RMS_LIMIT, "steady_limit_pct": STEADY_LIMIT,
+                                         "cases": results})
+    return 0 if all(r["passed"] or not r["scored"] for r in results) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
