@@ -15,11 +15,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import sys
 import time
 
-import numpy as np
+# one BLAS thread: IDAS is single-threaded, and on a shared machine the threads of a multi-threaded BLAS spin on
+# the scipy path's small dense solves (a 140 x 140 solve took 115 ms instead of 0.4 ms under load)
+for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")
+
+import numpy as np  # noqa: E402 (after the thread settings, which numpy reads on import)
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]

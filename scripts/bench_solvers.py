@@ -39,17 +39,19 @@ def scipy_bdf(model, sol, rtol: float, atol: float) -> dict:
     f = cs.Function("f", [t, x, z, problem["p"]], [problem["ode"], problem["alg"]])
     jac = cs.Function("reduced_jac", [t, x, z, problem["p"]], [cs.jacobian(problem["ode"], x), cs.jacobian(problem["ode"], z),
                                                         cs.jacobian(problem["alg"], x), cs.jacobian(problem["alg"], z)])
+    g_z = cs.Function("g_z", [t, x, z, problem["p"]], [cs.jacobian(problem["alg"], z)])
+    p = cs.DM(p)  # converted once: a numpy vector of the spline's ~8 000 coefficients costs 0.4 ms per call
     state = {"z": z0.copy(), "newton": 0, "calls": 0}
 
     def algebraics(tk, xk):
         zk = state["z"]
-        for _ in range(20):
+        for _ in range(20):  # converged when the Newton step on the scaled algebraics (order 1) is below 1e-10
             ode, alg = (np.array(v).ravel() for v in f(tk, xk, zk, p))
-            if np.max(np.abs(alg), initial=0.0) < 1e-10:
-                break
-            gz = np.array(jac(tk, xk, zk, p)[3])
-            zk = zk - np.linalg.solve(gz, alg)
+            step = np.linalg.solve(np.array(g_z(tk, xk, zk, p)), alg) if alg.size else alg
             state["newton"] += 1
+            if np.max(np.abs(step), initial=0.0) < 1e-10:
+                break
+            zk = zk - step
         state["z"] = zk
         return zk, ode
 

@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
+os.environ.setdefault("DCSIM_COMPILE", "0")  # the cases run in seconds interpreted; compiling each costs minutes
 RMS_LIMIT, STEADY_LIMIT = 2.0, 1.0  # % of range (RMS), % of the steady value
 
 

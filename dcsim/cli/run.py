@@ -39,6 +39,8 @@ def cmd_run(args) -> int:
         from dcsim.cycles.coverage import check_coverage  # none) leaves no input at 0 the model does not allow
 
         check_coverage(cycle, model.dae.u_names, model.default_inputs(), model.source)
+        if cycle is not None:  # its signals parsed too: a typo in the cycle is one line, not a failed result
+            cycle.bind(dict(zip(model.dae.u_names, (d.unit for d in model.dae.u))))
     out = Path(args.out or Path("results") / f"{model.name}_{cycle.name if cycle else 'free'}")
     sources = (model.source, cycle.source if cycle else "")
     with result_folder(out, "summary.json") as folder:  # --out checked and locked before solving

@@ -37,7 +37,11 @@ def driven_inputs(cycle) -> set[str]:
 
 
 def check_coverage(cycle, input_names, may_default: set[str], model_source: str):
-    """Refuse a cycle (None: no cycle at all) that leaves a model input undriven unless the model allows it."""
+    """Refuse a cycle (None: no cycle at all) that leaves a model input undriven unless the model allows it.
+    A signal for an input the model does not have is named first: a misspelt name is the likelier cause of both."""
+    for name in sorted(driven_inputs(cycle) - set(input_names)) if cycle is not None else ():
+        raise ModelError(f"{cycle.source or cycle.name}: signals.{name}: the model has no input '{name}'"
+                         f"{nearest(name, input_names)}; model inputs: {', '.join(input_names)}")
     missing = [n for n in input_names if n not in may_default and (cycle is None or n not in driven_inputs(cycle))]
     if not missing:
         return

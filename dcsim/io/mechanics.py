@@ -46,7 +46,9 @@ def _xy(node, key, path):
 
 
 def mechanics_from_mapping(data: dict, source: str = "mechanics") -> ExcavatorMechanics:
-    """Build from a parsed YAML mapping (the layout of models/excavator_mechanics.yaml)."""
+    """Build from a parsed YAML mapping (the layout of models/excavator_mechanics.yaml); {value, source} leaves
+    are read as their values."""
+    data, _ = strip_sources(data, error=MechanicsError)
     link_nodes = _get(data, "links", source)
     names = list(link_nodes)
     bodies = {"base": 0, **{n: k + 1 for k, n in enumerate(names)}}

@@ -81,6 +81,7 @@ class Simulator:
         self._ic = None
         self._steady = None
         self._out_maps: dict = {}
+        self._polish: dict = {}  # output count -> (mapped Newton on g, mapped residual)
         self._smooth = SmoothIntegrators(dae)
         self._starts: dict = {}  # (parameters, t0, inputs at t0, x0, steady) -> (xs, zs): a repeated run's start
         self.last_spline = None  # the SplineRun of the last run (None: piecewise-linear inputs)
@@ -358,9 +359,33 @@ class Simulator:
         Z = np.array(Z).T if self.dae.z else np.zeros((0, n))
         U = np.array(U).T if self.dae.u else np.zeros((0, n))
         tt = grid[:n]
+        if n and Z.shape[0]:
+            Z = self.consistent_outputs(tt, X, Z, U, p)
         Y = evaluate_map(self.out_map(n, opts.compile), [tt, X, Z, U, p]) if n else None
         return Solution(self.dae, tt, Y, np.array(Q), p,
                         {"name": "idas", "wall_s": wall, "steps": steps, "rtol": opts.rtol, "atol": opts.atol})
+
+    def consistent_outputs(self, tt, X, Z, U, p) -> np.ndarray:
+        """The algebraics at the output times, made consistent with the states there.
+
+        IDAS steps past the output times and interpolates x and z back to them; the interpolated z satisfies
+        0 = g(x, z, u, p) only to the interpolation error (a port's power and the losses booked from it then differ
+        by ~1e-3). One Newton solve per output time, started at IDAS's value, puts z back on g = 0; where it does
+        not converge, IDAS's value is kept."""
+        n = Z.shape[1]
+        if n not in self._polish:
+            s = self.dae.sym
+            params = cs.vertcat(s["t"], s["xs"], s["u2"], s["p"])
+            g = cs.Function("g", [s["zs"], params], [cs.norm_inf(s["alg"])])
+            self._polish = {n: (self._ic_solver().map(n), g.map(n))}
+        solve, residual = self._polish[n]
+        P = np.vstack([np.asarray(tt, float)[None, :], X, U, np.tile(np.asarray(p, float)[:, None], (1, n))])
+        Z_new = np.array(solve(Z, P))
+        after = np.array(residual(Z_new, P)).ravel()
+        better = np.isfinite(after) & (after < 1e-9)  # the rows are scaled: 1e-9 of each equation's nominal
+        Z = Z.copy()
+        Z[:, better] = Z_new[:, better]
+        return Z
 
 
 @contextlib.contextmanager

@@ -54,3 +54,15 @@ def test_examples_onto_a_file_and_a_second_sweep_writer(tmp_path):
     finally:
         holder.release()
     assert res.returncode == 2 and "is writing this folder" in res.stderr and "Traceback" not in res.stderr
+
+
+def test_a_cycle_mistake_is_one_line_and_leaves_no_folder(tmp_path):
+    partial = tmp_path / "partial.yaml"
+    partial.write_text("duration: 1 s\ndt: 10 ms\nsignals:\n  ctrl.x_ref: 150 mm\n  ctrl.v_ref: 0 m/s\n")
+    typo = tmp_path / "typo.yaml"
+    typo.write_text(partial.read_text() + "  load.F_ext: {type: table, time: [0 s, 1 s], value: [0 N, 1 N]}\n")
+    for cycle, words in ((partial, "drives no signal for the model input load.F_ext"), (typo, "'values'")):
+        res = dcsim(["run", str(ROOT / "models/test_rig_4q.yaml"), "--cycle", str(cycle), "--out",
+                     str(tmp_path / "res"), "--quiet"], tmp_path)
+        assert res.returncode == 2 and words in res.stderr and cycle.name in res.stderr
+        assert not any(p.name.startswith(("res", ".res")) for p in tmp_path.iterdir())

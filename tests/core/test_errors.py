@@ -123,7 +123,7 @@ def test_cycle_signal_for_an_input_the_model_does_not_have(tmp_path):
 
 
 def test_set_override_of_unknown_parameter():
-    with pytest.raises(ModelError, match=r"unknown parameter 'dK' \(did you mean 'd_K'\?\)"):
+    with pytest.raises(ModelError, match=r"--set cyl\.dK: no parameter 'cyl\.dK' .*\(did you mean 'cyl\.d_K'\?\)"):
         load_model("models/test_rig_dc.yaml", {"cyl.dK": "90 mm"})
 
 

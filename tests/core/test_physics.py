@@ -14,7 +14,8 @@ BETA = 1.4e9
 
 def test_constant_flow_into_closed_volume_gives_linear_pressure_rise():
     s = System("vol")
-    s.add(Volume("v", V=2e-3, beta=BETA, p0=1e6))
+    # practically pure liquid: with the least cavitation nuclei (1e-12) the bulk modulus is beta to 1e-10
+    s.add(Volume("v", V=2e-3, beta=BETA, p0=1e6, x_nuclei=1e-12))
     s.add(FlowSource("src", Q0=1e-4))
     s.connect("src.A", "v.A")
     sol = Model(s).simulate(t_end=0.1, dt=0.01, steady_start=False)

@@ -136,7 +136,7 @@ def test_csv_non_numeric_cell_and_nan_values_are_located(tmp_path):
     with pytest.raises(DataError, match=r"v\.csv: column 'dp \[bar\]', line 4: 'abc' is not a number"):
         read_csv(p, {"Q": "m3/s", "dp": "Pa"})
     p = write(tmp_path / "v.csv", "Q [L/min],dp [bar]\n60,2\n50,nan\n40,\n")
-    with pytest.raises(DataError, match=r"column 'dp \[bar\]' has 2 missing or NaN values \(first at line 3\)"):
+    with pytest.raises(DataError, match=r"column 'dp \[bar\]' has 2 missing, NaN or infinite values \(first at line 3"):
         read_csv(p, {"Q": "m3/s", "dp": "Pa"})
 
 

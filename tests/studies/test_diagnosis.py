@@ -43,7 +43,8 @@ def main_error(report, truth, effect):
 
 
 # ------------------------------------------------------------------------------------------ every effect
-@pytest.mark.parametrize("effect", list(EFFECTS))
+# the library's effects (not the free-form variants, tried only after their effect, nor the nominal alternative)
+@pytest.mark.parametrize("effect", [e for e in EFFECTS if not EFFECTS[e].refines and not EFFECTS[e].nominal])
 def test_hidden_effect_is_named_fitted_and_closes_the_gap(tmp_path, effect):
     csv, truth = record(tmp_path, effect=effect, magnitude=1.0, seed=11)
     r = run(csv)

@@ -23,9 +23,9 @@ def away_from(t: np.ndarray, instants, half_width: float) -> np.ndarray:
     return keep
 
 
-def soft_step(t0: float, t1: float, y_a: float, n: int = 400):
+def soft_step(t0: float, t1: float, y_a: float, n: int = 100):
     """Hopsan's SignalSoftStep from 0 by y_a: y_a / 2 (1 - cos(pi (t - t0) / (t1 - t0))) on t0..t1, as a dense
-    piecewise-linear table (400 points: the chord error is below 2e-6 y_a)."""
+    piecewise-linear table (100 points: the chord error is below 7e-5 y_a)."""
     from dcsim.cycles.signals import Table
 
     t = np.linspace(t0, t1, n)

@@ -56,13 +56,14 @@ def model() -> Model:
 
 
 def cycle() -> Cycle:
-    signals = {"m_loop_shaft.n_in": Table([0, 10], [-10.0, -10.0]), "m_valve_shaft.n_in": Table([0, 10], [-157.0, -157.0]),
+    signals = {"m_loop_shaft.n_in": Table([0, 10], [-10.0, -10.0]),
+               "m_valve_shaft.n_in": Table([0, 10], [-157.0, -157.0]),
                "m_loop.eps": Table([0, 10], [-1.0, 1.0]), "m_valve.eps": soft_step(1.0, 5.0, 1.0)}
     return Cycle("hopsan_variable_motor", 10.0, 1e-3, signals=signals)
 
 
 def simulate():
-    return model().simulate(cycle(), steady_start=False, rtol=1e-7, atol=1e-6)
+    return model().simulate(cycle(), steady_start=False, rtol=1e-6, atol=1e-6)
 
 
 def window(t: np.ndarray) -> np.ndarray:

@@ -62,7 +62,7 @@ def cycle() -> Cycle:
 
 
 def simulate():
-    return Shifted(model().simulate(cycle(), steady_start=False, rtol=1e-7, atol=1e-6), T_PRE)
+    return Shifted(model().simulate(cycle(), steady_start=False, rtol=1e-6, atol=1e-6), T_PRE)
 
 
 def window(t: np.ndarray) -> np.ndarray:

@@ -100,7 +100,7 @@ class PressureSource(HydraulicOnePort):
 class Tank(PressureSource):
     """Reservoir at ambient pressure (0 Pa gauge)."""
 
-    params = {"p": Param("Pa", 0.0, "tank pressure (gauge)")}
+    params = {**PressureSource.params, "p": Param("Pa", 0.0, "tank pressure (gauge)")}
 
 
 class ShaftSpeed(Component):

@@ -32,8 +32,8 @@ class DisplacementMachine(HydraulicTwoPort):
         "eps0": Param("1", 1.0, "displacement fraction (displacement: input: its constant part)"),
         "G_L": Param("m3/s/Pa", 0.0, "cross-port leakage conductance A -> B (Hopsan's K_cp / C_lm)",
                      bounds=(0, None)),
-        "eps_width": Param("1", 0.01, "rounding of the -1..1 displacement limit (smooth_clip; numerical)",
-                           bounds=(1e-9, None)),
+        "eps_width": Param("1", 1e-3, "rounding of the -1..1 displacement limit (smooth_clip; numerical): at "
+                                      "the limit itself eps = 1 - w/2 (0.05 %)", bounds=(1e-9, None)),
     }
     options = {"displacement": Option("parameter", "the displacement fraction: the parameter eps0, or eps0 plus "
                                                    "the cycle input '<name>.eps'", ("parameter", "input"))}

@@ -11,7 +11,7 @@ from dcsim.solve.simulate import SimulationError
 from dcsim.studies.diagnosis.effects import EFFECTS
 from dcsim.studies.diagnosis.fit import Fitted, Problem
 from dcsim.studies.diagnosis.settings import (AMBIG_MARGIN, EXPLAINED_RMS, EXPLAINED_SHARE, FORM_OVERLAP, FORM_SHARE,
-                                              SIG_MARGIN, DiagnosisError)
+                                              NOMINAL_MARGIN, SIG_MARGIN, DiagnosisError)
 from dcsim.studies.diagnosis.statistics import lag1
 
 
@@ -113,8 +113,10 @@ def decide(current: Fitted, fitted: list, N, fit0: Fitted, hold_cols) -> dict:
             continue
         d = margin(f)
         sig_f = c * (current.chi2_all - f.chi2_all) - (f.k - current.k) * lnN
-        as_well = abs(d) < AMBIG_MARGIN or (is_nominal(f, current) != is_nominal(best, current) and
-                                            current.chi2_all - f.chi2_all >= 0.9 * (current.chi2_all - best.chi2_all))
+        # a nominal alternative (a size or precharge known only to its tolerance) against an effect: the effect
+        # must win by NOMINAL_MARGIN (three times the usual margin) to be told apart from a nominal value off
+        margin_needed = NOMINAL_MARGIN if is_nominal(f, current) != is_nominal(best, current) else AMBIG_MARGIN
+        as_well = abs(d) < margin_needed
         if as_well and sig_f > SIG_MARGIN and not implausible(f, current):
             rivals.append((round(d, 1), f))
     if rivals:

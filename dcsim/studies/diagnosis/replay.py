@@ -30,7 +30,9 @@ class Replay:
         self.model, self.data = model, data
         dae = model.dae
         self.dae = dae
-        self.opts = model.solver_options(rtol=rtol, atol=atol, chunk=250)
+        # the record's inputs are samples: replayed piecewise linear between them, as measured (a C2 spline
+        # through the samples would add an overshoot at every fast ramp that the rig never saw)
+        self.opts = model.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear")
         t = data.t
         self.t0, self.t_end = float(t[0]), float(t[-1])
         self.dt = data.dt

@@ -96,6 +96,9 @@ def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=
     ctx, base = _baseline(model_path, data, overrides, rtol)
     fit0 = ctx.fitted(base, base.theta, "base")
     res0 = base.solution(base.theta)
+    if fit0 is None or res0 is None:
+        raise DiagnosisError(f"{model_path}: the model as it is does not simulate the record {data.path} (IDAS "
+                             f"failed on the run with the nuisances profiled); check the inputs and the initial state")
     N = count(fit0.E)
     rms_before = rms_table(fit0.E, data.names)
     reg = regions(res0.sol, data, base.model)
@@ -330,7 +333,17 @@ def _screen_specs(model, chosen, values, pool_ids) -> tuple[list, list]:
             continue
         entries.append({"effect": eid, "status": "screened"})
         specs.append({"kind": "screen", "effects": tuple(chosen) + (eid,), "values": values, "new": eid})
+    for eid in variants_of_pool(pool_ids, chosen):  # listed, so the ranking names every entry of the library
+        base = EFFECTS[eid].refines
+        entries.append({"effect": eid, "status": "variant",
+                        "note": f"a free-form or per-component variant of {base}: tried only once {base} is "
+                                f"chosen and its library form leaves a gap"})
     return entries, specs
+
+
+def variants_of_pool(pool_ids, chosen) -> list:
+    """The variants of the pool's effects that are not in the current set."""
+    return [v for e in pool_ids for v in REFINEMENTS.get(e, []) if v not in chosen]
 
 
 def _count_runs(stats, res):

@@ -8,6 +8,7 @@ from dcsim.foundations.parallel import default_workers
 
 SIG_MARGIN = 10.0  # BIC units: "very strong" evidence (Kass & Raftery)
 AMBIG_MARGIN = 10.0  # two candidates closer than this are not told apart by the record
+NOMINAL_MARGIN = 30.0  # an effect against a nominal alternative (a value known only to its tolerance)
 EXPLAINED_RMS = 1.5  # normalised RMS after, in multiples of the noise floor
 EXPLAINED_SHARE = 0.7  # share of the excess chi^2 an explaining effect removes
 FORM_SHARE = 0.85  # share of the excess chi^2 a right effect of another form removes (graded verdict)

@@ -101,13 +101,17 @@ def check_fmu(path, model, layout: FmuLayout, cycle, t_end=None, start_values=No
     wall0, cpu0 = time.perf_counter(), time.process_time()
     result = simulate_fmu(path, model, cycle, layout, t_end, start_values, rtol=rtol)
     wall_fmu, cpu_fmu = time.perf_counter() - wall0, time.process_time() - cpu0
-    for name, value in start_values.items():
-        if name in layout.parameters:
-            model.set(name, value)
+    changed = {name: model.get(name) for name in start_values if name in layout.parameters}
     x0 = {n: start_values.get(n, layout.starts[n]) for n in layout.states}  # the FMU's start, exactly
-    wall0, cpu0 = time.perf_counter(), time.process_time()
-    sol = model.simulate(cycle, t_end=t_end, steady_start=False, x0=x0, rtol=rtol, atol=rtol, inputs="spline")
-    wall_idas, cpu_idas = time.perf_counter() - wall0, time.process_time() - cpu0
+    try:  # the parameters set in the FMU, set in the model for its run only
+        for name in changed:
+            model.set(name, start_values[name])
+        wall0, cpu0 = time.perf_counter(), time.process_time()
+        sol = model.simulate(cycle, t_end=t_end, steady_start=False, x0=x0, rtol=rtol, atol=rtol, inputs="spline")
+        wall_idas, cpu_idas = time.perf_counter() - wall0, time.process_time() - cpu0
+    finally:
+        for name, value in changed.items():
+            model.set(name, value)
     if len(sol.t) != len(result.t) or not np.allclose(sol.t, result.t, rtol=0, atol=1e-9):
         raise ValueError(f"the FMU run and the IDAS run have different time grids ({len(result.t)} and "
                          f"{len(sol.t)} points)")

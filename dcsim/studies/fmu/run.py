@@ -10,6 +10,7 @@ dcsim's own cubic B-spline of the cycle, solve/inputs.py).
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import shutil
 from dataclasses import dataclass
 
@@ -53,6 +54,19 @@ def _cvode_class():
     return CheckedCVode
 
 
+def nominals_from(md):
+    """CVode's absolute tolerance is rtol x nominal of each state: the nominals as modelDescription.xml declares
+    them (dcsim's), since CasADi's generated fmi3GetNominalsOfContinuousStates returns 1 for every state (1 Pa on
+    a pressure would be a far tighter test than IDAS's, 1 m on a position a far looser one)."""
+    values = [float(d.variable.derivative.nominal or 1.0) for d in md.derivatives]
+
+    def get_nominals(buffer, n):
+        for i in range(n):
+            buffer[i] = values[i]
+
+    return get_nominals
+
+
 def run_fmu(path, t_out, input_fn, input_names, outputs, start_values=None, rtol=1e-6, max_steps=100000) -> FmuRun:
     """Integrate the FMU at `path` from t_out[0] to t_out[-1], sampled at t_out. input_fn(t) -> values of
     `input_names` (SI); start_values: name -> value set before initialisation (parameters, states)."""
@@ -79,7 +93,13 @@ def run_fmu(path, t_out, input_fn, input_names, outputs, start_values=None, rtol
             log.append(text.strip())
 
     def why(exc):
-        return "; ".join(dict.fromkeys(m for m in log[-3:] if m)) or str(exc)
+        said = "; ".join(dict.fromkeys(m for m in log[-3:] if m))
+        if said:
+            return said
+        if "status 3" in str(exc):  # fmi3Error, and the FMU gave no message
+            return (f"{exc} A dcsim FMU refuses a derivative when its inner Newton did not solve the algebraic "
+                    f"equations (residual_norm at or above its tolerance) or when the derivative is not finite.")
+        return str(exc)
 
     def set_inputs(t):
         if u_refs:
@@ -112,10 +132,12 @@ def run_fmu(path, t_out, input_fn, input_names, outputs, start_values=None, rtol
             fmu.updateDiscreteStates()
             fmu.enterContinuousTimeMode()
             nx = md.numberOfContinuousStates
+            # the derivative at the start, before CVode is set up: an FMU that refuses it fails here, cleanly
+            fmu.getContinuousStateDerivatives((ctypes.c_double * max(nx, 1))(), nx)
             solver = _cvode_class()(
                 nx=nx, nz=0, get_x=fmu.getContinuousStates, set_x=fmu.setContinuousStates,
                 get_dx=fmu.getContinuousStateDerivatives, get_z=fmu.getEventIndicators,
-                get_nominals=fmu.getNominalsOfContinuousStates, set_time=set_time, input=None,
+                get_nominals=nominals_from(md), set_time=set_time, input=None,
                 startTime=float(t_out[0]), relativeTolerance=rtol, maxNumSteps=max_steps)
             sample(float(t_out[0]))
         except Exception as exc:
@@ -125,7 +147,7 @@ def run_fmu(path, t_out, input_fn, input_names, outputs, start_values=None, rtol
                 _, _, t_reached = solver.step(float(t_out[len(rows) - 1]), float(t_next))
                 sample(t_reached)
             except Exception as exc:
-                reason = why(exc) if log else (solver.error or str(exc))
+                reason = why(Exception(solver.error)) if solver.error else why(exc)
                 raise FmuRunError(f"{path}: the FMU failed between t = {t_out[len(rows) - 1]:.6g} s and "
                                   f"{t_next:.6g} s: {reason}", collected(True)) from None
         return collected(False)

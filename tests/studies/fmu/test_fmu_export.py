@@ -39,32 +39,36 @@ def test_fmu_validates_and_names_variables_as_dcsim(rig):
 
 
 def test_parameter_set_through_fmi_acts_as_in_dcsim(rig):
-    """A heavier load sinks faster under the same force at the start: FMU and IDAS move the same way."""
+    """A heavier load sinks faster under the same force at the start: FMU and IDAS move the same way, by the same
+    amount; the check sets the parameter in both runs and leaves the model as it was."""
     model, exported = rig
     cycle = model.resolve_cycle(CYCLE)
     nominal = simulate_fmu(exported.path, model, cycle, exported.layout, t_end=0.1)
-    heavy = check_fmu(  # sets load.m in the model too
-exported.path, model, exported.layout, cycle, t_end=0.1, start_values={"load.m": 2000.0})
+    heavy = check_fmu(exported.path, model, exported.layout, cycle, t_end=0.1, start_values={"load.m": 2000.0})
+    assert model.get("load.m") == 1000.0  # the check set it for its IDAS run only
     dv_fmu = heavy.fmu["load.v"][-1] - nominal.values["load.v"][-1]
+    x0 = {n: exported.layout.starts[n] for n in exported.layout.states}
     fresh = dcsim.load_model("models/test_rig_4q.yaml")
-    sol_nominal = fresh.simulate(cycle, t_end=0.1, steady_start=False,
-                                 x0={n: exported.layout.starts[n] for n in exported.layout.states})
-    dv_idas = model.simulate(  # load.m = 2000 kg
-cycle, t_end=0.1, steady_start=False,
-                             x0={n: exported.layout.starts[n] for n in exported.layout.states})["load.v"][-1] \
-        - sol_nominal["load.v"][-1]
+    v_nominal = fresh.simulate(cycle, t_end=0.1, steady_start=False, x0=x0)["load.v"][-1]
+    fresh.set("load.m", 2000.0)
+    dv_idas = fresh.simulate(cycle, t_end=0.1, steady_start=False, x0=x0)["load.v"][-1] - v_nominal
     assert abs(dv_fmu) > 1e-6 and np.sign(dv_fmu) == np.sign(dv_idas)
-    assert dv_fmu == pytest.approx(dv_idas, rel=0.05)
+    assert dv_fmu == pytest.approx(dv_idas, rel=0.01)
 
 
 def test_failed_inner_newton_is_an_fmi_error(rig):
-    """A NaN parameter leaves the inner Newton without a solution: the FMU refuses the derivative (fmi3Error)
-    instead of returning a wrong one."""
+    """A NaN valve coefficient leaves the inner Newton without a solution (sov_a.Cd enters the algebraic flow
+    equation), a NaN piston diameter spoils the chamber pressure derivative: either way the FMU refuses the
+    derivative (fmi3Error) instead of returning a wrong one, and the error line says why."""
     model, exported = rig
     cycle = model.resolve_cycle(CYCLE)
-    with pytest.raises(ModelError, match="FMU failed") as failure:
-        simulate_fmu(exported.path, model, cycle, exported.layout, t_end=0.01, start_values={"cyl.d_K": float("nan")})
-    assert "algebraic equations not solved" in str(failure.value) or "initialise" in str(failure.value)
+    for name in ("sov_a.Cd", "cyl.d_K"):
+        with pytest.raises(ModelError, match="FMU failed") as failure:
+            simulate_fmu(exported.path, model, cycle, exported.layout, t_end=0.01, start_values={name: float("nan")})
+        assert "status 3" in str(failure.value) and "inner Newton" in str(failure.value)
+    # a finite change of the same parameter is solved: residual_norm stays far below the tolerance
+    ok = simulate_fmu(exported.path, model, cycle, exported.layout, t_end=0.01, start_values={"sov_a.Cd": 0.5})
+    assert np.max(ok.values["residual_norm"]) < 1e-9
 
 
 def test_fmu_agrees_with_idas_over_the_four_quadrant_cycle(rig):
@@ -106,7 +110,9 @@ def test_fmu_failure_keeps_the_run_so_far(rig, monkeypatch):
         return u_of_t(t)
 
     from dcsim.studies.fmu.run import run_fmu
-    with pytest.raises(FmuRunError, match="failed between t = 0.02 s and 0.025 s: input signal unavailable") as exc:
+    with pytest.raises(FmuRunError, match=r"failed between t = [\d.]+ s and [\d.]+ s: input signal unavailable "
+                                          r"\(t = 0\.02") as exc:
         run_fmu(exported.path, grid, failing, exported.layout.inputs, exported.layout.outputs)
-    partial = exc.value.partial
-    assert partial.partial and partial.t[-1] == pytest.approx(0.02) and len(partial.values["load.x"]) == 5
+    partial = exc.value.partial  # CVode may step past an output point before it interpolates back to it
+    assert partial.partial and 0.01 <= partial.t[-1] <= 0.021
+    assert len(partial.values["load.x"]) == len(partial.t) and np.all(np.isfinite(partial.values["cyl.pA"]))
