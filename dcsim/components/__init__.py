@@ -9,6 +9,7 @@ from dcsim.components.hydraulic.accumulator import Accumulator
 from dcsim.components.hydraulic.poppet_check import PilotPoppetCheckValve
 from dcsim.components.hydraulic.displacement_machine import DisplacementMachine
 from dcsim.components.hydraulic.laminar import LaminarOrifice
+from dcsim.components.hydraulic.pressure_controlled_pump import PressureControlledPump
 from dcsim.components.hydraulic.charge_pump import ChargePump
 from dcsim.components.hydraulic.servo_unit import ServoPumpUnit
 from dcsim.components.hydraulic.load_sensing import LSNetwork, LSPump, LSValveSection, VelocityToSpool
@@ -21,5 +22,5 @@ COMPONENT_TYPES = {
                 ReliefValve, Mass, PositionSensor, PositionController, FlowSource, SignalSource,
                 ServoPumpUnit, PlanarLinkage, Line, Accumulator, ChargePump, ShutOffValve,
                 LSPump, LSValveSection, LSNetwork, VelocityToSpool, PilotPoppetCheckValve, DisplacementMachine,
-                LaminarOrifice)
+                LaminarOrifice, PressureControlledPump)
 }

@@ -223,10 +223,12 @@ def data_lines(path) -> np.ndarray:
 
 
 def local_spikes(y, sigma_floor: float, window: int = 11, k: float = OUTLIER_SIGMAS) -> np.ndarray:
-    """Indices of samples of a time series more than k sigmas from the median of the `window` samples around them,
-    sigma the window's own robust spread (1.4826 MAD) but at least `sigma_floor` (the sensor noise): a Hampel
-    filter. A spike stands out; a step, a kink or a fast ramp moves the local median and widens the local spread
-    with it, so it does not."""
+    """Indices of isolated bad samples of a time series: a sample that (1) lies more than k sigmas from the median
+    of the `window` samples around it (a Hampel filter, sigma the window's robust spread 1.4826 MAD but at least
+    `sigma_floor`, the sensor noise) and (2) stands alone: its departure from the line through its two neighbours
+    is more than k times the typical such departure nearby (at least the noise's) and more than twice the change
+    between those neighbours. A spike passes both; a step, a kink, a fast ramp or a physical pressure peak inside
+    a ringing transient fails (2), since its neighbours move with it or the curvature around it is as large."""
     y = np.asarray(y, float)
     if np.isfinite(y).sum() < window:
         return np.array([], dtype=int)
@@ -237,4 +239,19 @@ def local_spikes(y, sigma_floor: float, window: int = 11, k: float = OUTLIER_SIG
         windows = np.lib.stride_tricks.sliding_window_view(padded, window)
         local = np.nanmedian(windows, axis=1)
         spread = 1.4826 * np.nanmedian(np.abs(windows - local[:, None]), axis=1)
-        return np.flatnonzero(np.abs(y - local) > k * np.fmax(spread, sigma_floor))
+        hampel = np.abs(y - local) > k * np.fmax(spread, sigma_floor)
+        if not hampel.any():
+            return np.array([], dtype=int)
+        # departure from the neighbours' line, and its typical size around each sample (the sample itself and
+        # its neighbours left out: a spike also shows, halved, in its neighbours' departures)
+        d2 = np.zeros_like(y)
+        d2[1:-1] = y[1:-1] - 0.5 * (y[:-2] + y[2:])
+        swing = np.zeros_like(y)
+        swing[1:-1] = 0.5 * np.abs(y[2:] - y[:-2])
+        wide = 2 * window
+        abs_d2 = np.pad(np.abs(d2), wide, mode="edge")
+        around = np.lib.stride_tricks.sliding_window_view(abs_d2, 2 * wide + 1).copy()
+        around[:, wide - 1: wide + 2] = np.nan
+        typical = 1.4826 * np.nanmedian(around, axis=1)
+        alone = (np.abs(d2) > k * np.fmax(typical, sigma_floor * np.sqrt(1.5))) & (np.abs(d2) > 2 * swing)
+    return np.flatnonzero(hampel & alone)

@@ -32,7 +32,9 @@ class Replay:
         self.dae = dae
         # the record's inputs are samples: replayed piecewise linear between them, as measured (a C2 spline
         # through the samples would add an overshoot at every fast ramp that the rig never saw)
-        self.opts = model.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear")
+        # recorded inputs replayed straight between samples, as measured; interpreted: a diagnosis builds one DAE
+        # per candidate, each used for a few runs, so compiling each (5-7 s) would cost more than it saves
+        self.opts = model.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear", compile=False)
         t = data.t
         self.t0, self.t_end = float(t[0]), float(t[-1])
         self.dt = data.dt

@@ -96,7 +96,10 @@ def build_report(model_path, data, fit0: Fitted, current: Fitted, chosen, verdic
         "params": after.params() if changed else {},
         "fixed": fixed_params(chosen) if changed else {},
         "ranking": ranking,
-        "rms_before": rms_before, "rms_after": rms_table(after.E, names),
+        # before: the model as given; with_nuisances: the same with the nuisances profiled; after: with the effect
+        # (nothing claimed: as before)
+        "rms_before": rms_before, "rms_with_nuisances": rms_table(fit0.E, names),
+        "rms_after": rms_table(after.E, names) if changed else rms_before,
         "chi2": {"N": N, "before": round(fit0.chi2_all, 2), "after": round(after.chi2_all, 2)},
         "holdout": {"share": round(float(len(hold_cols) / len(data.t)), 3), "block_s": HOLDOUT_BLOCK,
                     "rms_before": round(math.sqrt(fit0.chi2_hold / n_hold), 4),

@@ -93,14 +93,14 @@ def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=
         f"samples, {len(data.names)} measured signals: {', '.join(data.names)})")
     for w in data.warnings:
         log(f"  warning: {w}")
-    ctx, base = _baseline(model_path, data, overrides, rtol)
+    ctx, base, E_nominal = _baseline(model_path, data, overrides, rtol)
     fit0 = ctx.fitted(base, base.theta, "base")
     res0 = base.solution(base.theta)
     if fit0 is None or res0 is None:
         raise DiagnosisError(f"{model_path}: the model as it is does not simulate the record {data.path} (IDAS "
                              f"failed on the run with the nuisances profiled); check the inputs and the initial state")
     N = count(fit0.E)
-    rms_before = rms_table(fit0.E, data.names)
+    rms_before = rms_table(E_nominal, data.names)  # the model as given; the nuisances' share is in the report
     reg = regions(res0.sol, data, base.model)
     gap = where(fit0.E, data, reg)
     log("  " + gap_text(rms_before, gap))
@@ -151,9 +151,10 @@ def probe_data(model_path, data_path, sidecar, allow_missing, overrides):
     return read_measured(data_path, units, dae.u_names, sidecar=sidecar, allow_missing=allow_missing)
 
 
-def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem]:
-    """The record's fitting context and the model as is, with the nuisances (initial states, load, bulk modulus,
-    sensor offsets: nuisance.py) profiled out of every residual."""
+def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem, np.ndarray]:
+    """The record's fitting context, the model as is with the nuisances (load, bulk modulus, sensor offsets:
+    nuisance.py) profiled out of every residual, and the residual of the model as given (only its initial states
+    profiled): the gap the user's model leaves, reported as rms_before."""
     hold = holdout_mask(data.t)
     train_cols, hold_cols = np.flatnonzero(~hold), np.flatnonzero(hold)
     plain = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols)
@@ -166,7 +167,7 @@ def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem]:
     nuisance = (nuis_names, S, train_cols, priors) if nuis_names else None
     ctx = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols, nuisance)
     ctx.nuisance_info = info
-    return ctx, ctx.problem((), None)
+    return ctx, ctx.problem((), None), E_raw
 
 
 def _search(pool, ctx: RecordFit, base: Problem, fit0: Fitted, reg, pool_ids, max_effects, n_full, N, stats, log):

@@ -52,7 +52,7 @@ def make_hidden_effect_record(out_csv, effect: str = "none", magnitude: float = 
     t_end = float(duration if duration is not None else cyc.duration)
     step = float(dt if dt is not None else cyc.dt)
     params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
-    opts = m.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear")  # as the replay sees the samples
+    opts = m.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear", compile=False)  # as the replay runs
     sol_full, n_pre, init = run_settled(m, 0.0, t_end, step, inputs, params, None, opts)
     sol = SolutionTail(sol_full, n_pre)
     rng = np.random.default_rng(seed)

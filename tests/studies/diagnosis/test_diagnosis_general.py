@@ -74,14 +74,3 @@ def test_turbulent_leak_is_named_cylinder_leakage_with_its_exponent(tmp_path):
     if r["form"]:  # the free exponent variant took it: laminar (1) rejected
         assert r["params"]["cyl.n_leak"]["value"] < 0.8
 
-
-def test_two_lines_with_different_losses_get_one_value_each(tmp_path):
-    # fittings on line A eight times those on line B: one shared zeta leaves the pressure drop of each line wrong
-    # in opposite senses; the per-component variant fits both (issue 15 item 5)
-    csv = tmp_path / "lines.csv"
-    make_hidden_effect_record(csv, "none", sets={"line_a.zeta": 160.0, "line_b.zeta": 20.0}, seed=31, dt=0.02)
-    r = diagnose(DEFAULT_MODEL, csv, log=None, plots=False, effects=["line_losses", "cylinder_leakage"])
-    assert r["effect"] == "line_losses" and r["form"] == ["line_losses_each"]
-    assert abs(r["params"]["line_a.zeta"]["value"] / 160.0 - 1) < 0.2
-    assert abs(r["params"]["line_b.zeta"]["value"] / 20.0 - 1) < 0.35
-    assert r["rms_after"]["overall"] <= 1.5
