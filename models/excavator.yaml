@@ -62,11 +62,11 @@ dc:
   unit: {port_volume: {value: 0.2 L, range: [0.1 L, 0.4 L], source: "assumption: oil in the servo pump housing's A and B passages and the valve block"}}
   low_pressure:                                      # one line for all drives (REFERENCE: 20-25 bar, precharge 10-15 bar)
     charge_pump:                                     # pressure compensated, as the paper recommends with an accumulator
-      {type: ChargePump, V: {value: 16 cm3/rev, source: "assumption: initial design of dcsim size (the line's periodicity fixes it)"},
+      {type: ChargePump, V: {value: 24.096 cm3/rev, source: "periodicity: the size that brings the low-pressure line back to its start over lift_7m (dcsim compare's periodic solve from 16 cm3/rev: 24.096, which stays the check; dcsim size)"},
        V_ref: {value: 16 cm3/rev, source: "the size Q_S and M_S belong to"}, losses: pressure_compensated,
        p_comp: {value: 24 bar, source: "REFERENCE: low-pressure line 20-25 bar"}, dp_band: {value: 2 bar, source: "assumption: compensator proportional band of a small gear/vane unit"},
        Q_S: {value: 1 L/min, source: "assumption: 6 % volumetric loss of a 16 cm3/rev gerotor at 25 bar (trade data 90-95 %)"},
-       M_S: {value: 2 N*m, source: "assumption: 0.8 of the ideal torque 16 cc x 25 bar = 6.4 N*m lost at 70 % hydromechanical efficiency, rounded"}}                     # 16 cc at 1800 rpm = 29 L/min: mean differential flow + leakage
+       M_S: {value: 2 N*m, source: "assumption: 0.8 of the ideal torque 16 cc x 25 bar = 6.4 N*m lost at 70 % hydromechanical efficiency, rounded"}}                     # 24.1 cc at 1800 rpm = 43 L/min: the lift's net differential flow + leakage
     relief: {type: ReliefValve, p_set: {value: 30 bar, source: "REFERENCE: charge relief 20-30 bar"}}       # low-pressure relief valve, to tank
     acc:                                             # buffers the differential flows of the lift (about 7 L net)
       {type: Accumulator, V0: {value: 20 L, source: "assumption: initial design of dcsim size"}, p0: {value: 13 bar, source: "REFERENCE: precharge 10-15 bar"},
@@ -153,6 +153,13 @@ sizing:
   p_max: 29 bar                # below the 30 bar low-pressure relief
   weights: [0, 20, 50, 200]    # J per litre of accumulator volume: the Pareto front
   mesh_dt: 100 ms              # five recording steps: the mesh check reports what this resolves
+pump_map:                      # the servo pumps' and the LS pump's shared loss map (dc.pump, ls.pump: loss_map)
+  # drag_factor scales the map's zero-stroke (eps = 0) torque terms. From shared/REFERENCE.md (zero-stroke losses):
+  # the fitted McCandlish-Dorey model (Pourmovahed et al. 1992, 107 cm3/rev) has 1/7 (small sizes) to 1/20 (large)
+  # of the scaled map's drag, OpenHydraulics' default Cv 2.5x the fitted model, so the sources span 1/20 = 0.05 to
+  # 2.5/7 = 0.36 (at this machine's 50 degC the fitted model is 1/7.0 at 18 cm3/rev .. 1/15.8 at 260 cm3/rev).
+  # Low end 0.05; high end the map itself, 1: no source gives more drag than it, and a range holds the value used.
+  drag_factor: {value: 1, range: [0.05, 1], source: "assumption: the synthetic 10.5 cm3/rev map's zero-stroke drag scaled with lambda^3, taken as it is (no catalogue neutral torque by size found); the fitted model (Pourmovahed 1992) and OpenHydraulics' Cv give 0.05-0.36 of it (REFERENCE.md): range from 1/20 up to the map"}
 fuel:                          # Eq. 15
   eta_diesel: {value: 0.40, source: "paper: maximum diesel engine efficiency about 40 %"}
   eta_mech: {value: 0.98, source: "paper: gearbox and mechanical devices about 98 %"}

@@ -148,19 +148,30 @@ class PumpLossMap:
         weights = np.stack([np.interp(T, self.temperatures, h) for h in hats], axis=-1)
         return weights @ flat
 
-    def _evaluate(self, K, ref, floor, eps, omega, dp, T):
+    def _evaluate(self, K, ref, floor, eps, omega, dp, T, drag_factor=1.0):
         c = self.coefficients(K, T)
         c = [float(x) for x in c] if c.ndim == 1 else list(c.T)  # plain floats keep CasADi expressions clean
-        poly = sum(cn * b for cn, b in zip(c, self.basis(eps, omega, dp)))  # Eq. 1
-        return smooth_pos(ref * poly, floor)
+        basis = self.basis(eps, omega, dp)
+        n_drag = self.n_displacement_independent
+        drag = sum(cn * b for cn, b in zip(c[:n_drag], basis[:n_drag]))  # Eq. 1, the i = 0 terms
+        rest = sum(cn * b for cn, b in zip(c[n_drag:], basis[n_drag:]))
+        return smooth_pos(ref * (drag_factor * drag + rest), floor)
+
+    @property
+    def n_displacement_independent(self) -> int:
+        """How many leading coefficients (K.ravel() order) are the i = 0 terms, those without eps: the
+        zero-stroke (drag) part of the loss, M_S(eps = 0, omega, dp) up to the |eps| smoothing."""
+        _, r, s = self.orders
+        return (r + 1) * (s + 1)
 
     def flow_loss(self, eps, omega, dp, T):
         """Volumetric loss Q_S [m3/s] >= 0 (Eq. 1)."""
         return self._evaluate(self.K_Q, self.Q_ref, self.floor_Q, eps, omega, dp, T)
 
-    def torque_loss(self, eps, omega, dp, T):
-        """Torque loss M_S [Nm] >= 0 opposing rotation (Eq. 1)."""
-        return self._evaluate(self.K_M, self.M_ref, self.floor_M, eps, omega, dp, T)
+    def torque_loss(self, eps, omega, dp, T, drag_factor=1.0):
+        """Torque loss M_S [Nm] >= 0 opposing rotation (Eq. 1); drag_factor (a number or a CasADi symbol) scales
+        its displacement-independent (zero-stroke drag) terms, leaving the terms in eps as they are."""
+        return self._evaluate(self.K_M, self.M_ref, self.floor_M, eps, omega, dp, T, drag_factor)
 
     def loss_power(self, eps, omega, dp, T):
         """Eq. 2 at an operating point [W]."""

@@ -15,6 +15,7 @@ Cycles name drive signals machine-independently: `<drive>.x_ref`, `<drive>.v_ref
 """
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -36,8 +37,13 @@ from dcsim.machines.params import fuel_params, get_path, group_components, mecha
 from dcsim.machines.task_space import LEVEL_SHOVEL, RedundancyRule, inverse_kinematics, lift_path
 
 SECTIONS = ("name", "description", "builder", "mechanics", "fluid", "engine", "drives", "cylinder", "lines", "dc", "ls",
-            "fuel", "run", "notes", "_base", "components", "connections", "design", "include", "sizing",
+            "pump_map", "fuel", "run", "notes", "_base", "components", "connections", "design", "include", "sizing",
             "sources", "_sources")
+
+# inverse kinematics of task-space paths, keyed by (mechanics content, path spec, duration); shared by every
+# Excavator of the process (the signals are read, never changed)
+IK_CACHE: dict[tuple, dict] = {}
+IK_CACHE_SIZE = 32
 
 
 class Excavator:
@@ -186,7 +192,8 @@ class Excavator:
             drive = self.drives[name]
             # the fluid is the one source of the oil's state: every loss map is read at its T and viscosity
             oil = self.fluid_defaults(("T", "mu", "rho"))
-            pump_values = {**oil, **resolve_paths(cfg.get("pump"), self.base), "V_max": drive["V_max"]}
+            pump_values = {**oil, **resolve_paths(cfg.get("pump"), self.base), "V_max": drive["V_max"],
+                           **(self.data.get("pump_map") or {})}  # the map's drag factor, shared with the LS pump
             pA0, pB0, _ = self.static_pressures(i, 20e5)
             port_volume = to_si((cfg.get("unit") or {}).get("port_volume", "0.2 L"), "m3")
             volumes = {f"volume_{s}": {"V": port_volume, "beta": self.fluid.beta, "p0": p0}
@@ -297,13 +304,17 @@ class Excavator:
     def task_space_signals(self, spec: dict, duration: float, where: str) -> dict:
         """Drive signals <drive>.x_ref / v_ref from a task-space path by inverse kinematics.
 
-        The inverse kinematics depends only on the path and this machine's mechanics, so it is computed once per
-        path: repeated runs (a sweep, the sizing's machine runs) reuse it."""
-        key = (repr(sorted((k, repr(v)) for k, v in spec.items())), float(duration))
-        cache = self.__dict__.setdefault("_ik_cache", {})
-        if key not in cache:
-            cache[key] = self._task_space_signals(spec, duration, where)
-        return dict(cache[key])
+        The inverse kinematics depends only on the path and the mechanics, so it is computed once per path and
+        mechanics content, for every machine of this process: the LS and DC systems of one compare, repeated
+        runs (a sweep, the sizing's machine runs) and a machine rebuilt with the same mechanics reuse it."""
+        key = (json.dumps(self.mech_raw, sort_keys=True, default=repr),
+               repr(sorted((k, repr(v)) for k, v in spec.items())), float(duration))
+        if key not in IK_CACHE:
+            signals = self._task_space_signals(spec, duration, where)
+            while len(IK_CACHE) >= IK_CACHE_SIZE:  # a study over many mechanics keeps only the latest
+                IK_CACHE.pop(next(iter(IK_CACHE)))
+            IK_CACHE[key] = signals
+        return dict(IK_CACHE[key])
 
     def _task_space_signals(self, spec: dict, duration: float, where: str) -> dict:
         keys = {"path", "height", "motion_time", "start_time", "profile", "ramp", "hold", "level", "dt"}

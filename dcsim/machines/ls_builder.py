@@ -23,7 +23,7 @@ def build_ls(machine) -> System:
     p_loads = [max(machine.static_pressures(i, 1e5)[:2]) for i in range(len(names))]
     margin = to_si((cfg.get("pump") or {}).get("dp_margin", "20 bar"), "Pa")
     pump = {**machine.fluid_defaults(("beta", "T", "mu", "rho")), "p0": max(p_loads) + margin,
-            **resolve_paths(cfg.get("pump"), machine.base)}
+            **resolve_paths(cfg.get("pump"), machine.base), **(machine.data.get("pump_map") or {})}
     system.add(make_component("LSPump", "ls_pump", pump, f"{where}.pump"))
     system.add(make_component("LSNetwork", "ls_net", {"n": len(names)}, f"{where}"))
     relief = resolve_paths(cfg.get("relief") or {"p_set": "350 bar"}, machine.base)

@@ -40,6 +40,7 @@ MACHINE_RULES = (
     ("dc.low_pressure.{c}.{k}", ("{c}.{k}", "*.{c}.{k}")),
     ("dc.control.{k}", ("*_ctrl.{k}",)),
     ("ls.pump.{k}", ("ls_pump.{k}",)),
+    ("pump_map.{k}", ("*_unit.pump.{k}", "ls_pump.{k}")),  # one value for every pump on the shared map
     ("ls.section.u_design", ("*_valve.A_max", "*_spool.A_max")),
     ("ls.section.{k}", ("*_valve.{k}", "*_spool.{k}")),
     ("ls.relief.{k}", ("main_relief.{k}",)),

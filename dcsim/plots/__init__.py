@@ -5,6 +5,7 @@ returns the path when given one (the CLI).
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 
@@ -23,6 +24,30 @@ def use_headless_backend() -> None:
     if ipython is not None and getattr(ipython, "get_ipython", lambda: None)() is not None:
         return
     matplotlib.use("Agg")
+
+
+def tight_layout(fig, rect=None) -> None:
+    """fig.tight_layout(rect=rect), the same margins at about half the cost.
+
+    fig.tight_layout() leaves a placeholder layout engine on the figure, and savefig draws a figure with any engine
+    twice (once only to lay it out); and without a rect it measures every axes twice (the second pass fits the
+    box (0, 0, 1, 1) the first pass already filled, and gives the same margins). Here: one pass, no engine left.
+    matplotlib's private single-pass function when it is there, else its public engine (the two passes)."""
+    from matplotlib.layout_engine import TightLayoutEngine
+
+    try:
+        from matplotlib._tight_layout import get_subplotspec_list, get_tight_layout_figure
+
+        renderer = fig._get_renderer()
+    except (ImportError, AttributeError):  # another matplotlib: its public engine
+        rect = rect or (0, 0, 1, 1)
+    if rect is not None:
+        TightLayoutEngine(rect=rect).execute(fig)
+        return
+    with getattr(renderer, "_draw_disabled", contextlib.nullcontext)():  # measures text, draws nothing
+        margins = get_tight_layout_figure(fig, fig.axes, get_subplotspec_list(fig.axes), renderer, pad=1.08)
+    if margins:
+        fig.subplots_adjust(**margins)
 
 
 def finish(fig, path, dpi=110):

@@ -1,7 +1,7 @@
 """The paper's Fig. 7: LS system and LS pressure; P_e and P of the LS system; P_e and P of the DC system."""
 from __future__ import annotations
 
-from dcsim.plots import finish, use_headless_backend
+from dcsim.plots import finish, tight_layout, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
@@ -27,5 +27,5 @@ def fig7(ls_sol, ls_series: dict, dc_series: dict, path=None, cycle_name: str = 
         ax.legend(fontsize=8, loc="best")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(f"Cycle {cycle_name}: LS against displacement control (cf. paper Fig. 7)")
-    fig.tight_layout()
+    tight_layout(fig)
     return finish(fig, path)

@@ -1,7 +1,7 @@
 """Loss energy by kind for the LS and the DC system side by side, from their energy ledgers."""
 from __future__ import annotations
 
-from dcsim.plots import finish, use_headless_backend
+from dcsim.plots import finish, tight_layout, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
@@ -25,5 +25,5 @@ def plot_losses_by_kind(losses: dict, path=None):
     ax.set_title("Where the energy goes: losses by kind, LS against DC (energy ledgers)")
     ax.grid(True, axis="y", alpha=0.3)
     ax.legend()
-    fig.tight_layout()
+    tight_layout(fig)
     return finish(fig, path)

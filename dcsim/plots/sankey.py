@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 import textwrap
 
-from dcsim.plots import finish, use_headless_backend
+from dcsim.plots import finish, tight_layout, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
@@ -86,7 +86,7 @@ def sankey_plot(ledger: dict, path=None, title="Energy flow", min_share=0.003, m
     level = axes_log.level
     axes_log.setLevel(logging.ERROR)  # Sankey fixes the aspect ratio; matplotlib's note about it is not for users
     try:
-        fig.tight_layout()
+        tight_layout(fig)
         return finish(fig, path, dpi=100)
     finally:
         axes_log.setLevel(level)

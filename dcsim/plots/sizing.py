@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import textwrap
 
-from dcsim.plots import finish, use_headless_backend
+from dcsim.plots import finish, tight_layout, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
@@ -48,7 +48,7 @@ def plot_pareto(front, path=None):
     ax.grid(True, alpha=0.3)
     if ok or drawn:
         ax.legend(fontsize=8, loc="best")
-    fig.tight_layout(rect=(0, 0.06 if unplaced else 0, 1, 1))
+    tight_layout(fig, rect=(0, 0.06 if unplaced else 0, 1, 1))
     return finish(fig, path)
 
 
@@ -87,5 +87,5 @@ def plot_lp_pressure(res, sol, base, setup, path=None, titles=None):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel("time [s]")
-    fig.tight_layout()
+    tight_layout(fig)
     return finish(fig, path)

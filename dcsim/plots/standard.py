@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from dcsim.plots import finish, use_headless_backend
+from dcsim.plots import finish, tight_layout, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
@@ -81,7 +81,7 @@ def plot_group(sol, names, path=None, title="", quantity="", merge=True, max_ser
             ax.legend(fontsize=8, loc="best")
     axes[0, 0].set_title(title + (f" ({len(series)} curves on {n_panels} panels)" if n_panels > 1 else ""))
     axes[-1, 0].set_xlabel("time [s]")
-    fig.tight_layout()
+    tight_layout(fig)
     return finish(fig, path, dpi=100)
 
 
@@ -140,7 +140,7 @@ def plot_by_drive(sol, names, path=None, title="", quantity=""):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="best", framealpha=0.85, ncol=2 if len(series) > 5 else 1)
     fig.suptitle(f"{sol.dae.name}: {title}")
-    fig.tight_layout()
+    tight_layout(fig)
     return finish(fig, path, dpi=100)
 
 
@@ -182,7 +182,7 @@ def plot_motion(sol, names=None, path=None, title="rod positions against their r
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="best", framealpha=0.85)
     fig.suptitle(f"{sol.dae.name}: {title}")
-    fig.tight_layout()
+    tight_layout(fig)
     return finish(fig, path, dpi=100)
 
 
@@ -216,7 +216,7 @@ def plot_powers(sol, path=None, title=None):
     for ax in (top, bottom):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
-    fig.tight_layout()
+    tight_layout(fig)
     return finish(fig, path)
 
 

@@ -1,7 +1,7 @@
 """Time plots in display units (bar, L/min, kW), one axis per unit."""
 from __future__ import annotations
 
-from dcsim.plots import use_headless_backend
+from dcsim.plots import tight_layout, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
@@ -37,7 +37,7 @@ def plot_signals(sol, names, path=None, title=None, ax=None):
     axes[-1].set_xlabel("time [s]")
     if title:
         axes[0].set_title(title)
-    fig.tight_layout()
+    tight_layout(fig)
     if path:
         fig.savefig(path, dpi=110)
         plt.close(fig)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from dcsim.plots import finish, use_headless_backend
+from dcsim.plots import finish, tight_layout, use_headless_backend
 
 use_headless_backend()
 import matplotlib.pyplot as plt  # noqa: E402
@@ -33,5 +33,5 @@ def plot_tornado(u: dict, path=None, quantity: str = "ratio V_S,LS / V_S,DC [-]"
     ax.set_title("Which assumption moves the comparison (each over its documented range)")
     ax.legend(loc="lower right", fontsize=7)
     ax.grid(True, axis="x", alpha=0.3)
-    fig.tight_layout()
+    tight_layout(fig)
     return finish(fig, path)

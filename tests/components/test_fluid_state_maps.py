@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import warnings
 
+import casadi as cs
 import numpy as np
 import pytest
 
@@ -31,6 +32,7 @@ def test_the_map_is_read_at_the_viscosity_the_fluid_has():
     for T_C in (50.0, 55.0, 60.0):
         pump, fluid = pump_at(273.15 + T_C)
         q, m = pump_loss_terms(pump, 0.5, 188.5, 100e5)
+        m = float(cs.evalf(cs.substitute(m, pump.param_decls["drag_factor"].sym, 1.0)))  # the map's drag as it is
         T_map = walther_temperature(fluid.nu(), loss_map.oil.nu_40, loss_map.oil.nu_100)
         # the map's oil at T_map has the model fluid's viscosity (VG46 at 50 degC ~ HLP32 at 41.6 degC)
         assert walther_nu(T_map, loss_map.oil.nu_40, loss_map.oil.nu_100) == pytest.approx(fluid.nu(), rel=1e-9)

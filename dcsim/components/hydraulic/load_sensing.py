@@ -30,7 +30,7 @@ from dcsim.core.component import Component, ModelError, Option, Param
 from dcsim.core.ports import HYDRAULIC, ROTATIONAL, SIGNAL
 from dcsim.core import smooth
 from dcsim.components.fluid import fluid_param
-from dcsim.components.hydraulic.pump_losses import pump_loss_terms
+from dcsim.components.hydraulic.pump_losses import DRAG_FACTOR_DOC, pump_loss_terms
 
 
 # ------------------------------------------------------------------------------------------------------ pump
@@ -93,6 +93,7 @@ class LSPump(Component):
         "T": fluid_param("T", "oil temperature (selects the loss map; a rebuild is needed to change it)"),
         "mu": fluid_param("mu", "dynamic oil viscosity (with rho: the loss map's viscosity-equivalent temperature)"),
         "rho": fluid_param("rho", "oil density (kinematic viscosity mu / rho for the loss map)"),
+        "drag_factor": Param("1", 1.0, DRAG_FACTOR_DOC, bounds=(0, None)),  # losses: map
         # smoothing widths (fixed when the equations are built: numerical choices, not physics)
         "omega_floor": Param("rad/s", 1.0, "shaft speed floor of the controller's flow gain G = V_max omega (keeps "
                                            "the gains finite at standstill; 1 rad/s, far below a running speed)",

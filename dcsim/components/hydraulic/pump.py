@@ -24,7 +24,7 @@ from dcsim.core.component import Option, Param
 from dcsim.core.ports import ROTATIONAL, SIGNAL
 from dcsim.core import smooth
 from dcsim.components.fluid import fluid_param
-from dcsim.components.hydraulic.pump_losses import pump_loss_terms
+from dcsim.components.hydraulic.pump_losses import DRAG_FACTOR_DOC, pump_loss_terms
 from dcsim.components.partials import HydraulicTwoPort
 
 
@@ -42,6 +42,7 @@ class ServoPump(HydraulicTwoPort):
         "C_f": Param("1", 0.0, "torque loss coefficient: M_S = C_f V_max |dp| + M_0 (losses: coefficients)",
                      bounds=(0, None)),
         "M_0": Param("N*m", 0.0, "constant drag torque (losses: coefficients)", bounds=(0, None)),
+        "drag_factor": Param("1", 1.0, DRAG_FACTOR_DOC, bounds=(0, None)),  # losses: map
         # smoothing widths (fixed when the equations are built: numerical choices, not physics)
         "eps_width": Param("1", 0.01, "rounding of the displacement limit +-eps_max (smooth_clip): 1 % of full "
                                       "displacement, a corner the position loop never feels", bounds=(1e-9, None)),

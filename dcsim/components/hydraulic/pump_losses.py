@@ -13,6 +13,10 @@ selects the viscosity-equivalent map temperature instead (dcsim.losses.oil). Bot
 coefficients are interpolated in T when the equations are built),
 so changing T needs a rebuild; V_max is read as a number for the same reason (the map's scaling is structural).
 
+The parameter `drag_factor` [-] (default 1) multiplies the map's displacement-independent torque terms, its
+zero-stroke drag, and leaves the terms in eps unchanged (PumpLossMap.torque_loss): the drag of a small synthetic map
+scaled up to large pumps is the least certain part of the map (shared/REFERENCE.md, zero-stroke losses).
+
 Used by ServoPump (pump.py) and LSPump (load_sensing.py).
 """
 from __future__ import annotations
@@ -21,6 +25,9 @@ from dcsim.core.component import ModelError
 from dcsim.losses.oil import check_range, map_temperature
 
 _CACHE: dict = {}
+
+DRAG_FACTOR_DOC = ("factor on the loss map's displacement-independent torque terms (the zero-stroke drag, "
+                   "M_S at eps = 0); 1: the map as it is, scaled by similarity (losses: map)")
 
 
 def load_pump_map(path, V_max: float):
@@ -48,7 +55,8 @@ def pump_loss_terms(comp, eps, omega, dp):
                          f"e.g. data/pump_map_10cc.yaml)")
     loss_map = load_pump_map(path, comp.value("V_max"))
     T = map_temperature_of(comp, loss_map.oil, loss_map.temperatures, "pump loss map", path)
-    return loss_map.flow_loss(eps, omega, dp, T), loss_map.torque_loss(eps, omega, dp, T)
+    # drag_factor: a DAE parameter (set without a rebuild) scaling the map's zero-stroke torque, see DRAG_FACTOR_DOC
+    return loss_map.flow_loss(eps, omega, dp, T), loss_map.torque_loss(eps, omega, dp, T, comp.par("drag_factor"))
 
 
 def map_temperature_of(comp, oil, temperatures, what: str, path) -> float:

@@ -12,7 +12,7 @@ import numpy as np
 
 from dcsim.api import Model
 from dcsim.foundations.jsonfile import write_json
-from dcsim.io.results import write_run
+from dcsim.studies.compare.background import Writing
 from dcsim.studies.compare.fuel import FuelConstants, fuel_figures
 from dcsim.solve.cavitation import cavitation_line, cavitation_report
 from dcsim.studies.compare.periodic import periodic_run
@@ -88,20 +88,29 @@ def run_comparison(model_path, cycle=None, out="results/compare", progress=None,
                    steady_start=None) -> dict:
     """Both systems on one cycle. out=None writes nothing (the Python API: dcsim.compare)."""
     out = Path(out) if out is not None else None
-    results, sols, periodic = {}, {}, {}
+    results, sols, periodic, writing = {}, {}, {}, []
     constants = None
-    for kind in ("ls", "dc"):
-        model = Model.load(model_path, overrides_for(overrides, kind), system=kind)
-        constants = FuelConstants.from_mapping(model.data.get("fuel"))
-        step = progress.labelled(f"{kind.upper()} system") if hasattr(progress, "labelled") else progress
-        # the start the cycle brings back: accumulator and low-pressure line end where they began
-        sol, periodic[kind] = periodic_run(model, cycle, step, steady_start)  # the bar names the system
-        periodic[kind]["line"] = line_pressure_name(model, periodic[kind])
-        cyc = model.resolve_cycle(cycle)
-        if out is not None:
-            write_run(sol, out / kind, model.source, cyc.source if cyc else "")
-        sols[kind] = sol
-        results[kind] = system_figures(sol, constants)
+    try:
+        for kind in ("ls", "dc"):
+            model = Model.load(model_path, overrides_for(overrides, kind), system=kind)
+            constants = FuelConstants.from_mapping(model.data.get("fuel"))
+            step = progress.labelled(f"{kind.upper()} system") if hasattr(progress, "labelled") else progress
+            # the start the cycle brings back: accumulator and low-pressure line end where they began
+            sol, periodic[kind] = periodic_run(model, cycle, step, steady_start)  # the bar names the system
+            periodic[kind]["line"] = line_pressure_name(model, periodic[kind])
+            cyc = model.resolve_cycle(cycle)
+            if out is not None:  # LS's files are written in a child process while DC runs (background.py)
+                writing.append(Writing(sol, out / kind, model.source, cyc.source if cyc else "",
+                                       background=kind == "ls"))
+            sols[kind] = sol
+            results[kind] = system_figures(sol, constants)
+    except KeyboardInterrupt:  # Interrupted too: the child ends with the run
+        for w in writing:
+            w.stop()
+        raise
+    finally:  # LS's files complete before anything depends on them, also when the DC run failed
+        for w in writing:
+            w.join()
     ls, dc = results["ls"], results["dc"]
     margin = ls_margin(sols["ls"])
     comparison = {
