@@ -42,7 +42,9 @@ def test_notebooks_exist():
     assert len(NOTEBOOKS) >= 2, f"expected the example notebooks in {ROOT / 'scripts/notebooks'}"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+# the sizing notebook (about 30 s) runs with the slow tests: `python -m pytest -q -m slow`
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if p.stem == "03_sizing" else p
+                                  for p in NOTEBOOKS], ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_runs(path, monkeypatch):
     # the kernel inherits the environment: CI's MPLBACKEND=Agg would hide the figures (the notebooks also
     # select the inline backend themselves)

@@ -93,6 +93,8 @@ def test_staged_and_full_sizing_of_the_rig_find_the_same_design(tmp_path):
 
 def test_excavator_lift_sizing_gives_a_design_that_the_whole_machine_confirms(tmp_path):
     model = load_model("models/excavator.yaml", system="dc")
+    # start from an undersized charge pump (the shipped 24.1 cm3/rev is already the periodic size of this lift)
+    model.set("boom_left_unit.charge_pump.V", "16 cm3/rev")
     report = size(model, "cycles/lift_7m.yaml", tmp_path, weights=[20.0, 200.0], progress=None)
     assert report["ipopt_status"] == "Solve_Succeeded" and report["converged_stages"]
     # the IDAS run of the whole machine (seven drives) at the optimum keeps the band and is periodic
@@ -114,6 +116,7 @@ def test_excavator_lift_sizing_gives_a_design_that_the_whole_machine_confirms(tm
     assert (tmp_path / "pareto.png").exists() and (tmp_path / "lp_pressure.png").exists()
 
 
+@pytest.mark.slow
 def test_joint_sizing_on_two_cycles_keeps_the_band_on_both(tmp_path):
     # one NLP over the lift and a dig-dump cycle: the same design, each cycle periodic on its own
     model = load_model("models/excavator.yaml", system="dc")
@@ -169,6 +172,7 @@ def test_a_machine_run_that_fails_at_the_new_design_is_reported_not_hidden(tmp_p
     assert written["pareto"][0]["stages"][-1]["machine_run_failed"].endswith("IDAS failed after t = 1.5 s: test")
 
 
+@pytest.mark.slow
 def test_the_full_fig1_rig_is_sized_staged_and_stops_spilling_over_the_relief(tmp_path):
     # the four-quadrant rig (friction, end stops, lines, shut-off valves): its 4 cm3/rev charge pump blows most of
     # its flow over the low-pressure relief; the sized source feeds what the circuit takes

@@ -42,7 +42,8 @@ def rows(path: Path) -> list[dict]:
         return [r for r in csv.DictReader(fh) if r.get("status") in ("ok", "failed")]
 
 
-@pytest.mark.slow  # about 10 s of processes starting: three dask processes and the sweep command
+# about 10 s of processes starting (three dask processes and the sweep command): kept in the default run,
+# since it is the one test of a real cluster
 def test_sweep_on_a_cluster_survives_a_killed_worker(tmp_path):
     spec = tmp_path / "spec.yaml"
     spec.write_text(yaml.safe_dump({
