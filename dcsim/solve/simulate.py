@@ -81,7 +81,7 @@ class Simulator:
         self._ic = None
         self._steady = None
         self._out_maps: dict = {}
-        self._polish: dict = {}  # output count -> (mapped Newton on g, mapped residual)
+        self._polish: dict = {}  # {output count: (mapped Newton on g, mapped residual)}, the last count only
         self._smooth = SmoothIntegrators(dae)
         self._starts: dict = {}  # (parameters, t0, inputs at t0, x0, steady) -> (xs, zs): a repeated run's start
         self.last_spline = None  # the SplineRun of the last run (None: piecewise-linear inputs)
@@ -382,7 +382,9 @@ class Simulator:
         P = np.vstack([np.asarray(tt, float)[None, :], X, U, np.tile(np.asarray(p, float)[:, None], (1, n))])
         Z_new = np.array(solve(Z, P))
         after = np.array(residual(Z_new, P)).ravel()
-        better = np.isfinite(after) & (after < 1e-9)  # the rows are scaled: 1e-9 of each equation's nominal
+        # the rows are scaled: 1e-9 of each equation's nominal; the finite check on z itself is needed since
+        # casadi's norm_inf (fmax) passes over NaN
+        better = np.all(np.isfinite(Z_new), axis=0) & np.isfinite(after) & (after < 1e-9)
         Z = Z.copy()
         Z[:, better] = Z_new[:, better]
         return Z
