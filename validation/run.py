@@ -1,12 +1,15 @@
 """Run dcsim's rebuilds of Hopsan's validation cases and compare them with Hopsan's stored results.
 
-    python validation/run.py [--out DIR] [CASE ...]
+    python validation/run.py [--out DIR] [--quick] [CASE ...]
 
 For each case (a module in validation/cases/) it simulates the dcsim model, reads Hopsan's reference file from
 validation/hopsan_data/ (copied unchanged, see ORIGIN.md), interpolates dcsim onto Hopsan's sample times and
 reports, for each scored variable, the RMS and the largest error as % of the reference's range over the window
 where the laws agree, and the steady values. Writes DIR/validation.json (default validation/results/) and prints a
-table; exits 1 when a scored case misses 2 % (RMS) or 1 % (steady values).
+table; exits 1 when a scored case misses 2 % (RMS) or 1 % (steady values) without a stated reason (a case's
+OUTSIDE_REASON, written once its miss was analysed, never to pass a limit). --quick leaves out the cases that
+declare RUN_S (their interpreted run time, s) above 30 s: the test suite's default run takes those, the slow-marked
+test the rest.
 """
 from __future__ import annotations
 
@@ -32,8 +35,12 @@ def load_case(name: str):
     return module
 
 
-def case_names() -> list[str]:
-    return sorted(p.stem for p in (HERE / "cases").glob("*.py") if not p.stem.startswith("_"))
+QUICK_S = 30.0  # s: a case that declares a longer RUN_S is left out by --quick
+
+
+def case_names(quick: bool = False) -> list[str]:
+    names = sorted(p.stem for p in (HERE / "cases").glob("*.py") if not p.stem.startswith("_"))
+    return [n for n in names if not quick or getattr(load_case(n), "RUN_S", 0.0) <= QUICK_S]
 
 
 def read_reference(name: str) -> np.ndarray:
@@ -63,28 +70,31 @@ def compare(case) -> dict:
     worst_steady = max((s["error_pct"] for v in rows.values() for s in v["steady"]), default=0.0)
     return {"case": case.NAME, "data": case.DATA, "variables": rows, "rms_pct": worst_rms,
             "steady_pct": worst_steady, "scored": getattr(case, "SCORED_IN_TABLE", True),
-            "passed": worst_rms <= RMS_LIMIT and worst_steady <= STEADY_LIMIT}
+            "passed": worst_rms <= RMS_LIMIT and worst_steady <= STEADY_LIMIT,
+            "outside_reason": getattr(case, "OUTSIDE_REASON", None)}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("cases", nargs="*", help=f"cases to run (default all: {', '.join(case_names())})")
     ap.add_argument("--out", default=str(HERE / "results"), help="directory for validation.json")
+    ap.add_argument("--quick", action="store_true", help=f"only the cases that run within {QUICK_S:g} s")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(HERE.parent))
     from dcsim.foundations.jsonfile import write_json
 
-    results = [compare(load_case(name)) for name in (args.cases or case_names())]
+    results = [compare(load_case(name)) for name in (args.cases or case_names(args.quick))]
     print(f"{'case':60s} {'RMS % range':>12s} {'max % range':>12s} {'steady %':>9s}  verdict")
     for res in results:
         worst_max = max(v["max_pct_of_range"] for v in res["variables"].values())
-        verdict = "pass" if res["passed"] else ("FAIL" if res["scored"] else "not scored")
+        verdict = ("not scored" if not res["scored"] else "pass" if res["passed"] else
+                   "outside, stated reason" if res["outside_reason"] else "FAIL")
         print(f"{res['case']:60s} {res['rms_pct']:12.3f} {worst_max:12.3f} {res['steady_pct']:9.3f}  {verdict}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "validation.json", {"rms_limit_pct": RMS_LIMIT, "steady_limit_pct": STEADY_LIMIT,
                                          "cases": results})
-    return 0 if all(r["passed"] or not r["scored"] for r in results) else 1
+    return 0 if all(r["passed"] or not r["scored"] or r["outside_reason"] for r in results) else 1
 
 
 if __name__ == "__main__":

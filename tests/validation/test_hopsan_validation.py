@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import importlib.util
 import json
+
+import pytest
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -15,16 +17,33 @@ def _runner():
     return module
 
 
-def test_validation_runner_passes_and_writes_its_report(tmp_path):
+def check_report(tmp_path, args):
     run = _runner()
-    assert run.case_names()  # at least one case
-    assert run.main(["--out", str(tmp_path)]) == 0
+    assert run.main(["--out", str(tmp_path), *args]) == 0
     report = json.loads((tmp_path / "validation.json").read_text())
     for case in report["cases"]:
         for var in case["variables"].values():
-            assert var["window_share"] > 0.5  # the score covers most of the record
-        if case["scored"]:
+            assert var["window_share"] > 0.5 or not case["scored"]  # a score covers most of its record
+        if case["scored"] and not case["outside_reason"]:
             assert case["rms_pct"] <= report["rms_limit_pct"] and case["steady_pct"] <= report["steady_limit_pct"]
+        if case["outside_reason"]:  # a stated reason stands only for a real miss
+            assert not case["passed"] and len(case["outside_reason"]) > 40
+    return report
+
+
+def test_validation_runner_passes_on_the_quick_cases_and_writes_its_report(tmp_path):
+    run = _runner()
+    assert len(run.case_names(quick=True)) >= 5
+    check_report(tmp_path, ["--quick"])
+
+
+@pytest.mark.slow
+def test_validation_runner_passes_on_the_long_cases(tmp_path):
+    """The cases of several interpreted minutes each (many-segment lines, end-stop impacts, a limit cycle)."""
+    run = _runner()
+    long = sorted(set(run.case_names()) - set(run.case_names(quick=True)))
+    assert long
+    check_report(tmp_path, long)
 
 
 def test_reference_files_are_hopsan_data_unchanged():

@@ -13,8 +13,9 @@ The machine of Hopsan's Q-type pumps and motors (HydraulicVariableDisplacementPu
 D is the displacement per revolution (m3/rev, as datasheets and Hopsan give it). Option displacement: 'parameter'
 (eps = eps0, a fixed machine with eps0 = 1) or 'input' (eps = eps0 + the cycle input `<name>.eps`, clipped to
 -1..1 by a smooth clip). The shaft speed comes from the rotational port `shaft` (a ShaftSpeed, with speed: input
-for a speed set by a signal). The rotor's inertia and friction belong to the shaft's side (Hopsan's J_m, B_m are
-not modelled here; the validation cases drive the machines at an imposed speed).
+for a speed set by a signal) or, for a speed the machine's own torque sets, a RotationalInertia
+(mechanical/rotational.py) on the same port. The rotor's inertia and friction belong to the shaft's side (Hopsan's
+J_m, B_m: a RotationalInertia's J and B), not to the machine.
 """
 from __future__ import annotations
 

@@ -5,7 +5,9 @@ enters port B; dp = p_A - p_B. Pumping when eps * dp > 0, motoring when eps * dp
 shaft turning one way). Through variables are positive into the pump.
 
 Options
-- displacement: 'ideal' (eps follows the command at once) or 'first_order' (adjustment system bandwidth f_bw).
+- displacement: 'ideal' (eps follows the command at once), 'first_order' (adjustment system bandwidth f_bw) or
+  'rate_limited': first order whose rate is limited to eps_rate_max (the adjuster's servo valve saturates: a large
+  step is a ramp, a small one a first-order lag).
 - losses: 'none' or 'map' (measured polynomial loss map, Eq. 1-2, from the YAML file `loss_map`), or
   'coefficients' (Wilson-type loss coefficients, for a pump without a measured map or for diagnosis):
       Q_S = G_S |dp|                      laminar slip from the high-pressure port to the case
@@ -33,6 +35,8 @@ class ServoPump(HydraulicTwoPort):
         "V_max": Param("m3/rad", doc="maximum displacement", bounds=(0, None)),
         "f_bw": Param("1/s", 80.0, "displacement control bandwidth (paper: about 80 Hz with a direct-drive valve)"),
         "eps_max": Param("1", 1.0, "displacement limit as a fraction of V_max"),
+        "eps_rate_max": Param("1/s", 10.0, "largest displacement rate (displacement: rate_limited; stated: a swash "
+                                           "adjuster strokes 0 -> full in 50-100 ms)", bounds=(1e-6, None)),
         "T": fluid_param("T", "oil temperature (selects the loss map)"),
         "mu": fluid_param("mu", "dynamic oil viscosity (with rho: the loss map's viscosity-equivalent temperature)"),
         "rho": fluid_param("rho", "oil density (kinematic viscosity mu / rho for the loss map)"),
@@ -55,7 +59,7 @@ class ServoPump(HydraulicTwoPort):
                                          "loss error it makes is below G_S * 1 bar", bounds=(1.0, None)),
     }
     options = {
-        "displacement": Option("ideal", "displacement dynamics", ("ideal", "first_order")),
+        "displacement": Option("ideal", "displacement dynamics", ("ideal", "first_order", "rate_limited")),
         "losses": Option("none", "loss model", ("none", "map", "coefficients")),
         "loss_map": Option(None, "YAML file of a fitted pump loss map (losses: map)"),
     }
@@ -73,7 +77,11 @@ class ServoPump(HydraulicTwoPort):
             eps = self.output("eps", target, "1")
         else:
             eps = self.state("eps", "1", start=0.0, nominal=1.0)
-            self.der(eps, 2 * math.pi * self.par("f_bw") * (target - eps))  # first-order adjustment system
+            rate = 2 * math.pi * self.par("f_bw") * (target - eps)  # first-order adjustment system
+            if self.opt("displacement") == "rate_limited":  # the adjuster's servo valve saturates
+                r = self.par("eps_rate_max")
+                rate = smooth.smooth_clip(rate, -r, r, 0.01 * r)
+            self.der(eps, rate)
         dp = a.p - b.p
         q_ideal = eps * V * omega
         q_loss, m_loss = self.loss_terms(eps, omega, dp)
