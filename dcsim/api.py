@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import html
+import os
 import sys
 
 from dcsim.components import COMPONENT_TYPES
@@ -301,16 +302,47 @@ def check_overrides(data: dict, path, overrides: dict | None):
                 raise YamlError(f"--set {key}={value}: expected a value in {units[key]} ({exc})") from None
 
 
+class ModelSource(os.PathLike):
+    """A model file and the choices that make it one model: the system of a machine file ('dc', 'ls') and
+    options set after loading (a record's replayed inputs: engine.speed = input). It travels where a model path
+    does (worker processes, reports: str() names the system); os.fspath() is the file."""
+
+    def __init__(self, path, system: str | None = None, options: dict | None = None):
+        self.path, self.system, self.options = str(path), system, dict(options or {})
+
+    def __fspath__(self) -> str:
+        return self.path
+
+    def __str__(self) -> str:
+        return self.path + (f" (system {self.system})" if self.system else "")
+
+    def __repr__(self) -> str:
+        return f"ModelSource({self.path!r}, {self.system!r}, {self.options!r})"
+
+    def __eq__(self, other):
+        return isinstance(other, ModelSource) and (self.path, self.system, self.options) == \
+            (other.path, other.system, other.options)
+
+    def __hash__(self):
+        return hash((self.path, self.system, tuple(sorted(self.options.items()))))
+
+
 def load_model(path, overrides: dict | None = None, system: str | None = None,
                refuse_machine: str | None = None) -> Model:
-    """Load a model YAML; `system` picks a machine file's variant ('dc' or 'ls' for models/excavator.yaml).
-    refuse_machine: the name of a feature that takes component models only ('the diagnosis'): a machine file
-    (builder:) is then refused with a ModelError that says so."""
+    """Load a model YAML; `system` picks a machine file's variant ('dc' or 'ls' for models/excavator.yaml). `path`
+    may be a ModelSource (its system and options; `overrides` are set after its options).
+    refuse_machine: the name of a feature that needs one model ('the diagnosis'): a machine file (builder:) with
+    several systems and none chosen is then refused with a ModelError that names them."""
+    if isinstance(path, ModelSource):
+        system = system or path.system
+        overrides = {**path.options, **(overrides or {})}
+        path = path.path
     model = Model.load(path, overrides, system)
-    if refuse_machine and model.machine is not None:
-        raise ModelError(f"{path}: machine files (builder:) are not supported by {refuse_machine} yet; use a "
-                         f"component model YAML")
+    systems = tuple(getattr(model.machine, "systems", ()))
+    if refuse_machine and model.machine is not None and system is None and len(systems) > 1:
+        raise ModelError(f"{path}: a machine file with the systems {', '.join(systems)}: {refuse_machine} needs "
+                         f"one; add --system {' or --system '.join(systems)}")
     return model
 
 
-__all__ = ["Model", "load_model", "SimulationError", "ModelError", "Cycle"]
+__all__ = ["Model", "ModelSource", "load_model", "SimulationError", "ModelError", "Cycle"]

@@ -4,6 +4,8 @@
         --out data/diagnosis/record.csv
     python scripts/make_hidden_effect_data.py --effect none --set load.d=8000 --out /tmp/outside.csv   # outside
     python scripts/make_hidden_effect_data.py --list
+    python scripts/make_hidden_effect_data.py --machine models/excavator.yaml --system dc --effect line_losses \
+        --drives boom_left,boom_right --value zeta=60 --speed-droop 0.05 --out /tmp/boom_lines.csv   # a machine
 
 The record is simulated from the model (default models/diagnosis_rig.yaml) on the cycle (default
 cycles/diagnosis_excitation.yaml) with the effect switched on at `magnitude` x its typical size (the library's
@@ -14,6 +16,11 @@ rig's sensor noise added to the measured columns (the replayed inputs stay clean
                      the cycle, the effect (unless --blind), the noise, the seed: everything except the hidden values
     OUT.yaml         the sidecar: which columns are inputs and which measurements, with the sensor noise
     OUT.truth.yaml   the hidden effect, its values and any --set deviations (never read by dcsim diagnose)
+
+With --machine (a machine file, builder:) the record is one system (--system) of the whole machine on its cycle
+(default the file's run.cycle): the effect hidden in the components of --drives (default every component of its
+type), the shaft speed `engine.n_in` a replayed input (--speed-droop: a dip by that fraction over the motion), and
+positions, chamber pressures, shaft torque and the low-pressure line measured (dcsim/studies/diagnosis/machine.py).
 """
 from __future__ import annotations
 
@@ -28,6 +35,7 @@ sys.path.insert(0, str(ROOT))
 
 from dcsim.studies.diagnosis import DEFAULT_CYCLE, DEFAULT_MODEL, EFFECTS, make_hidden_effect_record  # noqa: E402
 from dcsim.foundations.units import to_si  # noqa: E402
+from dcsim.studies.diagnosis.machine import make_machine_record  # noqa: E402
 
 
 def _pairs(items, what):
@@ -47,7 +55,12 @@ def main(argv=None):
     ap.add_argument("--noise", type=float, default=1.0, help="x the rig's sensor noise (default 1)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--model", default=str(DEFAULT_MODEL))
-    ap.add_argument("--cycle", default=str(DEFAULT_CYCLE))
+    ap.add_argument("--cycle", help=f"cycle YAML (default {DEFAULT_CYCLE}, or a machine file's run.cycle)")
+    ap.add_argument("--machine", help="a machine file (builder:, e.g. models/excavator.yaml): a whole-machine record")
+    ap.add_argument("--system", default="dc", help="with --machine: the system, dc or ls (default dc)")
+    ap.add_argument("--drives", help="with --machine: comma-separated drives that carry the effect (default all)")
+    ap.add_argument("--speed-droop", type=float, default=0.0,
+                    help="with --machine: the shaft speed dips by this fraction of its rated value over the motion")
     ap.add_argument("--set", action="append", metavar="COMP.PARAM=VALUE",
                     help="a hidden deviation outside the library, e.g. --set load.d=8000 (repeatable)")
     ap.add_argument("--value", action="append", metavar="PARAM=VALUE",
@@ -69,10 +82,20 @@ def main(argv=None):
             if k not in units:
                 raise SystemExit(f"--value {k}: {args.effect} fits {', '.join(units)}")
             values[k] = to_si(v, units[k])
-    out = Path(args.out) if args.out else (ROOT / "data" / "diagnosis" /
-                                           f"{args.effect}_m{args.magnitude:g}_n{args.noise:g}_s{args.seed}.csv")
-    make_hidden_effect_record(out, args.effect, args.magnitude, args.noise, args.seed, args.model, args.cycle,
-                              _pairs(args.set, "--set"), values, args.duration, args.dt, blind=args.blind)
+    prefix = f"{Path(args.machine).stem}_{args.system}_" if args.machine else ""
+    out = Path(args.out) if args.out else (ROOT / "data" / "diagnosis" / f"{prefix}{args.effect}_m{args.magnitude:g}"
+                                                                          f"_n{args.noise:g}_s{args.seed}.csv")
+    if args.machine:
+        if args.set:
+            raise SystemExit("--set: not with --machine (hide an effect with --effect, --drives, --value)")
+        drives = [d.strip() for d in args.drives.split(",")] if args.drives else None
+        make_machine_record(out, args.machine, args.system, args.cycle, args.effect, drives, args.magnitude, values,
+                            args.noise, args.seed, speed_droop=args.speed_droop, duration=args.duration, dt=args.dt,
+                            blind=args.blind)
+    else:
+        make_hidden_effect_record(out, args.effect, args.magnitude, args.noise, args.seed, args.model,
+                                  args.cycle or str(DEFAULT_CYCLE), _pairs(args.set, "--set"), values, args.duration,
+                                  args.dt, blind=args.blind)
     print(f"wrote {out}, {out.with_suffix('.yaml').name} (sidecar) and {out.stem}.truth.yaml (the hidden values)")
     return 0
 

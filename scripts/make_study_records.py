@@ -9,7 +9,9 @@ position controller with force feedback) is written out here by hand in numpy an
 Simplifications against dcsim's model, stated: each line is one resistance (laminar + Blasius) with its oil volume
 lumped into the cylinder chamber (dcsim: two half resistances around a mid volume; the difference is the
 compression flow of the line, < 1e-3 of the flow); constant bulk modulus (no cavitation nuclei); relief valves
-closed (they never reach their setting on this cycle); the charge pump exactly makes up its own leakage.
+closed (they never reach their setting on this cycle); the charge pump exactly makes up its own leakage. The
+check valves open as the model documents (linear above p_open, rounded over 0.5 bar): a sharper rounding (0.05 bar,
+an earlier version) left 9 x noise in load.x at the load reversal of every record, an effect no truth file named.
 The effects are hidden in functional forms OTHER than the library's (a Gaussian Stribeck curve, a tanh Coulomb
 law with a softer sign, a turbulent leak, a rate-limited swash adjuster, a slip growing faster than |dp|, a torque
 loss that grows with the displacement, fittings with an exponent 1.75, a check valve opening like an orifice,
@@ -123,7 +125,8 @@ class Rig:
             normal = cv["K"] * math.sqrt(over) if over > 0 else 0.0
         else:
             over = dp - p["p_open"]
-            normal = p["G_cv"] * 0.05e5 * math.log1p(math.exp(over / 0.05e5)) if over < 2e6 else p["G_cv"] * over
+            # the model's documented opening: linear above p_open, rounded over 0.5 bar (PilotCheckValve width)
+            normal = p["G_cv"] * 0.5e5 * math.log1p(math.exp(over / 0.5e5)) if over < 2e6 else p["G_cv"] * over
         return pilot * p["G_cv"] * dp + (1 - pilot) * normal
 
     def nodes(self, q_pump, pA, pB, p_lp):
@@ -199,7 +202,7 @@ class Rig:
         if "mount" in e:  # elastic mount between the (massless) rod and the mass
             k, c = e["mount"]["k"], e["mount"]["c"]
             F_spring = k * (x - x_m) + c * (v - v_m)
-            dv = (F_rod - F_spring) / 1.0  # a 1 kg rod and piston
+            dv = (F_rod - F_spring) / 12.0  # rod and piston: a 56 mm x 0.6 m steel rod weighs ~12 kg
             dv_m = (F_spring - F_load) / p["m"]
             return [v, dv, dpA, dpB, dV_acc, (f_hyd - F_lp) / p["tau_pf"], d_eps, v_m, dv_m]
         dv = (F_rod - F_load) / p["m"]
@@ -318,7 +321,8 @@ def _cases():
     c["acc_smaller"] = dict(expect="none", noise=1.0, seed=19, nominal={"V0": 1.6e-3}, note="nominal: smaller gas "
                             "volume; accumulator_polytropic alone is a false claim, ambiguous is right")
     c["outside_mount"] = dict(expect="none", noise=1.0, seed=20,
-                              effects={"mount": {"k": 2e6, "c": 2e3}}, note="outside: elastic rod mount")
+                              effects={"mount": {"k": 2e6, "c": 2e4}},  # damping ratio c / (2 sqrt(k m)) = 0.22
+                              note="outside: elastic rod mount")
     c["outside_ext_leak"] = dict(expect="none", noise=1.0, seed=21,
                                  effects={"ext_leak": {"G": 0.5 * G_100}}, note="outside: rod seal leak to tank")
     c["two_coulomb_slip"] = dict(expect="coulomb_friction+pump_leakage", noise=1.0, seed=22, max_effects=2,

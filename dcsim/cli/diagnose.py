@@ -1,4 +1,5 @@
-"""`dcsim diagnose MODEL --data DATA.csv [--out DIR] [--max-effects N]`: name and fit a missing effect."""
+"""`dcsim diagnose MODEL [--system dc|ls] --data DATA.csv [--out DIR] [--max-effects N]`: name and fit a missing
+effect."""
 from __future__ import annotations
 
 import sys
@@ -17,7 +18,10 @@ def register(subparsers):
                     "line losses, check valve cracking, entrained air, pump losses, swash-plate lag, accumulator gas "
                     "law) and writes DIR/diagnosis.json, DIR/model_augmented.yaml (when an effect is chosen), "
                     "DIR/residuals.png and DIR/before_after.png.")
-    d.add_argument("model", nargs="?", help="model YAML file (not needed with --list-effects)")
+    d.add_argument("model", nargs="?", help="model YAML file (not needed with --list-effects); a machine file "
+                   "(builder:, models/excavator.yaml) with --system")
+    d.add_argument("--system", help="the system of a machine file: dc or ls (as dcsim run); a record column "
+                   "engine.n_in replays the measured shaft speed")
     d.add_argument("--data", help="measured record CSV ('time [s]', columns 'dotted.name [unit]'); "
                    "its sidecar DATA.yaml says which columns are inputs and which measurements, with noise levels")
     d.add_argument("--sidecar", help="sidecar YAML (default: the CSV's name with .yaml)")
@@ -60,7 +64,7 @@ def cmd_diagnose(args) -> int:
                 warnings.simplefilter("ignore", MeasuredDataWarning)  # they are printed by the report instead
                 diagnose(args.model, args.data, out_dir=folder.path, max_effects=args.max_effects,
                          effects=effects, sidecar=args.sidecar, allow_missing=args.allow_missing,
-                         plots=not args.no_plots, workers=args.workers)
+                         plots=not args.no_plots, workers=args.workers, system=args.system)
         except (DataError, DiagnosisError) as exc:
             folder.finish("failed", str(exc))
             print(f"error: {exc}", file=sys.stderr)

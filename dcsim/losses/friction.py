@@ -29,9 +29,14 @@ def stribeck(v, f_v, F_C, F_H, c_H):
     return f_v * v + np.sign(v) * (F_C + F_H * np.exp(-c_H * np.abs(v)))  # Eq. 4
 
 
-def stribeck_smooth(v, f_v, F_C, F_H, c_H, gamma):
-    """Eq. 5: Eq. 4 with sign(v) -> tanh(gamma v) and |v| -> v tanh(gamma v) (numpy or CasADi)."""
-    return f_v * v + smooth_sign(v, gamma) * (F_C + F_H * exp(-c_H * smooth_abs_tanh(v, gamma)))  # Eq. 4 + 5
+def stribeck_smooth(v, f_v, F_C, F_H, c_H, gamma, delta=None):
+    """Eq. 5: Eq. 4 with sign(v) -> tanh(gamma v) and |v| -> v tanh(gamma v) (numpy or CasADi).
+
+    delta: the shape exponent of the generalised Stribeck curve, F_H exp(-(c_H |v|)^delta) (Armstrong-Helouvry,
+    Dupont, Canudas de Wit 1994: delta = 1 is Eq. 4's exponential decay, 2 a Gaussian); None keeps Eq. 4."""
+    decay = c_H * smooth_abs_tanh(v, gamma)
+    shaped = decay if delta is None else decay ** delta
+    return f_v * v + smooth_sign(v, gamma) * (F_C + F_H * exp(-shaped))  # Eq. 4 + 5
 
 
 def gap_height(f_v, d_K, l_G, mu):

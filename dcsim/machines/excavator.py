@@ -175,6 +175,23 @@ class Excavator:
             return self
         return Excavator(self.data, self.path, {**self.machine_overrides, key: si})
 
+    def pose_from_strokes(self, strokes: dict) -> dict:
+        """Joint angles {joint: rad} at which the named cylinders ({drive: stroke in m}) have these strokes: Gauss-
+        Newton from the start pose, least squares over a pair's two cylinders; a joint no given stroke spans keeps
+        its start angle (the min-norm step leaves it). The pose a measured record starts in."""
+        names = list(self.mech.actuator_names)
+        idx = [names.index(d) for d in strokes]
+        target = np.array([strokes[d] for d in strokes], float)
+        q = np.array(self.mech.start_pose, float)
+        for _ in range(30):
+            r = np.atleast_1d(self.mech.cylinder_strokes(q))[idx] - target
+            J = np.atleast_2d(self.mech.chain.actuator_jacobian(q))[idx]
+            dq = np.linalg.lstsq(J, -r, rcond=None)[0]
+            q = q + dq
+            if np.max(np.abs(dq)) < 1e-12:
+                break
+        return dict(zip(self.mech.joint_names, (float(v) for v in q)))
+
     def reflected_mass(self, i: int) -> float:
         """Effective mass seen by cylinder i at the start pose, 1 / (L_q M^-1 L_q^T)_ii (pairs counted apart)."""
         ch, q = self.mech.chain, self.mech.start_pose
@@ -342,6 +359,7 @@ class Excavator:
 
     # ------------------------------------------------------------------------------------ model hooks
     default_system = "dc"
+    systems = ("dc", "ls")  # the variants system() builds (a diagnosis needs one named)
 
     def parameter_links(self, kind: str) -> dict[str, list[str]]:
         """Parameters that are one physical value in two places, set together by Model.set: a DC drive's pump
@@ -353,7 +371,7 @@ class Excavator:
         return links
 
     def system(self, kind: str) -> System:
-        builders = {"dc": self.dc_system, "ls": self.ls_system}
+        builders = dict(zip(self.systems, (self.dc_system, self.ls_system)))
         if kind not in builders:
             raise YamlError(f"{self.path}: --system {kind}: expected one of {', '.join(builders)}")
         return builders[kind]()

@@ -84,3 +84,15 @@ def test_yaml_round_trip(tmp_path):
     back = StribeckParams.from_yaml(tmp_path / "f.yaml")
     v = np.linspace(-0.5, 0.5, 101)
     np.testing.assert_allclose(back.force(v), p.force(v), rtol=1e-6)
+
+
+def test_generalised_stribeck_decay_is_eq4_at_delta_1_and_gaussian_at_delta_2():
+    """stribeck_smooth's shape exponent: delta = 1 is Eq. 4's exponential decay, delta = 2 a Gaussian one."""
+    v = np.linspace(0.005, 0.2, 40)  # m/s, where tanh(gamma v) = 1 to 1e-4
+    f_v, F_C, F_H, c_H = 800.0, 300.0, 700.0, 1 / 0.015
+    exponential = stribeck_smooth(v, f_v, F_C, F_H, c_H, 1000.0)
+    np.testing.assert_allclose(stribeck_smooth(v, f_v, F_C, F_H, c_H, 1000.0, 1.0), exponential, rtol=1e-12)
+    gauss = f_v * v + F_C + F_H * np.exp(-(v * c_H) ** 2)
+    np.testing.assert_allclose(stribeck_smooth(v, f_v, F_C, F_H, c_H, 1000.0, 2.0), gauss, rtol=1e-3)
+    # odd in v, like Eq. 4
+    np.testing.assert_allclose(stribeck_smooth(-v, f_v, F_C, F_H, c_H, 1000.0, 2.0), -gauss, rtol=1e-3)

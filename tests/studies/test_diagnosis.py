@@ -132,7 +132,8 @@ def test_cli_on_the_shipped_record_writes_every_file(tmp_path, capsys):
     assert r["effect"] == truth["effect"]
     assert r["rms_after"]["overall"] < r["rms_before"]["overall"]
     assert r["where"]["signals"] and r["where"]["regions"] and r["where"]["windows"]
-    assert all("effect" in e and "status" in e for e in r["ranking"]) and len(r["ranking"]) == len(EFFECTS)
+    assert all("effect" in e and "status" in e for e in r["ranking"])
+    assert len(r["ranking"]) == len([e for e in EFFECTS.values() if not e.polish])  # the mass refit is no entry
     fitted = [e for e in r["ranking"] if e.get("fit") == "fit"]
     assert fitted and all("bic" in e and e["params"] for e in fitted)
     for name in ("residuals.png", "before_after.png"):

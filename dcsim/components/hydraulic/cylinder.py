@@ -6,7 +6,8 @@ Chamber volumes change with stroke: V_A = V_A0 + A_A x, V_B = V_B0 + A_B (stroke
 The rod port force F is the force the load exerts on the rod (positive along +x, into the component).
 
 Options
-- friction: 'none' or 'stribeck': F_R = f_v v + sign(v) (F_C + F_H exp(-c_H |v|))  (Eq. 4), with
+- friction: 'none', 'stribeck': F_R = f_v v + sign(v) (F_C + F_H exp(-c_H |v|))  (Eq. 4), or 'stribeck_shaped':
+  the generalised decay exp(-(c_H |v|)^delta_S) (delta_S = 1: Eq. 4, 2: Gaussian); both with
   sign(v) -> tanh(gamma v) and |v| -> v tanh(gamma v)  (Eq. 5); dcsim.losses.friction.stribeck_smooth.
 - leakage: 'none' or 'gap': seal gap height from the viscous friction coefficient, f_v = pi d_K l_G mu / h
   (Eq. 6), and the gap flow from A to B  Q_L = pi d_K h / 2 (v + h^2 / (6 l_G mu) (p_A - p_B))  (Eq. 7);
@@ -66,6 +67,9 @@ class DifferentialCylinder(Component):
         "F_C": Param("N", 500.0, "Coulomb friction force (Eq. 4)", bounds=(0, None)),
         "F_H": Param("N", 500.0, "static friction force above Coulomb (Eq. 4)", bounds=(0, None)),
         "c_H": Param("s/m", 50.0, "decay of the static friction with speed (Eq. 4)", bounds=(0, None)),
+        "delta_S": Param("1", 1.0, "shape exponent of the Stribeck decay exp(-(c_H |v|)^delta_S) (friction: "
+                                   "stribeck_shaped; 1 is Eq. 4, 2 a Gaussian curve; Armstrong-Helouvry 1994)",
+                         bounds=(1.0, 3.0)),
         "gamma": Param("s/m", 1000.0, "sign smoothing of Eq. 5, tanh(gamma v)", bounds=(1.0, None)),
         # leakage: gap (Eq. 6-7)
         "l_G": Param("m", 0.02, "total seal gap length (Eq. 6-7)", bounds=(1e-6, None)),
@@ -90,7 +94,7 @@ class DifferentialCylinder(Component):
         **BULK_MODULUS_PARAMS,
     }
     options = {
-        "friction": Option("none", "friction model", ("none", "stribeck")),
+        "friction": Option("none", "friction model", ("none", "stribeck", "stribeck_shaped")),
         "leakage": Option("none", "internal leakage model", ("none", "gap", "laminar", "power")),
         "end_stops": Option("none", "end stops at x = 0 and x = stroke", ("none", "smooth")),
         "stop_damping": Option("restitution", "end-stop damping from zeta_stop and m_stop, or d_stop as given",
@@ -149,8 +153,9 @@ class DifferentialCylinder(Component):
             return 0.0
         from dcsim.losses.friction import stribeck_smooth
 
+        shape = self.par("delta_S") if self.opt("friction") == "stribeck_shaped" else None
         return stribeck_smooth(v, self.par("f_v"), self.par("F_C"), self.par("F_H"), self.par("c_H"),
-                               self.par("gamma"))  # Eq. 4 + 5
+                               self.par("gamma"), shape)  # Eq. 4 + 5 (a generalised decay when shaped)
 
     def leakage(self, v, pA, pB):
         """Internal leakage Q_L from A to B [m3/s] through the seal gap (Eq. 6-7)."""

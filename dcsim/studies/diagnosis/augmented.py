@@ -9,6 +9,7 @@ import yaml
 from dcsim.io.yaml_edit import absolute_paths, edited_as_intended, rebase_paths, set_component_keys
 from dcsim.studies.diagnosis.effects import EFFECTS, components_of, yaml_quantity
 from dcsim.studies.diagnosis.fit import Problem
+from dcsim.studies.diagnosis.machine import write_machine_sets
 
 
 def augmented_changes(problem: Problem, theta) -> dict:
@@ -31,7 +32,10 @@ def augmented_changes(problem: Problem, theta) -> dict:
 def write_augmented_yaml(model_path, problem: Problem, theta, out_path, data_path=None) -> Path:
     """The user's model file with the effect's options and fitted values written in: the original text is kept
     (comments, order, layout); changed keys are edited in place, new ones added to the component's mapping, and
-    relative paths are rewritten for the new location. The result is checked by reading it back."""
+    relative paths are rewritten for the new location. The result is checked by reading it back. A machine file
+    builds its components: its diagnosed model is written as --set values (machine.write_machine_sets)."""
+    if problem.model.machine is not None:
+        return write_machine_sets(model_path, problem.model, augmented_changes(problem, theta), out_path, data_path)
     model_path, out_path = Path(model_path), Path(out_path)
     text = model_path.read_text()
     changes = augmented_changes(problem, theta)

@@ -10,7 +10,8 @@ from dcsim.core.component import ModelError
 from dcsim.solve.simulate import SimulationError
 from dcsim.studies.diagnosis.effects import EFFECTS
 from dcsim.studies.diagnosis.fit import Fitted, Problem
-from dcsim.studies.diagnosis.settings import (AMBIG_MARGIN, EXPLAINED_RMS, EXPLAINED_SHARE, FORM_OVERLAP, FORM_SHARE,
+from dcsim.studies.diagnosis.settings import (AMBIG_MARGIN, EXPLAINED_RMS, EXPLAINED_SHARE, FORM_CLAIM_SHARE,
+                                              FORM_OVERLAP, FORM_SHARE,
                                               NOMINAL_MARGIN, SIG_MARGIN, DiagnosisError)
 from dcsim.studies.diagnosis.statistics import lag1
 
@@ -181,17 +182,19 @@ def residue_overlap(best: Fitted, current: Fitted, window: int = 5) -> float:
 def grade(best: Fitted, current: Fitted, fit0: Fitted, explained: bool) -> dict:
     """The confidence of an effect verdict: 'high' when it explains the gap to the noise floor; a candidate that
     removes most of the gap (FORM_SHARE) but leaves structure where it acts is the right effect in a form other
-    than the library's: 'form_mismatch' with confidence 'medium' (>= 95 % removed) or 'low'; else not claimed."""
+    than the library's: 'form_mismatch' with confidence 'medium' (>= FORM_CLAIM_SHARE removed); 'low' (>= FORM_SHARE
+    removed) is reported as a partial candidate, not claimed; else not claimed."""
     excess0 = max(fit0.chi2_all - count_finite(fit0), 1.0)
     share = 1.0 - max(best.chi2_all - count_finite(best), 0.0) / excess0
     if explained:
         return {"confidence": "high", "form_mismatch": False, "share_removed": round(share, 4)}
     overlap = residue_overlap(best, current)
     out = {"share_removed": round(share, 4), "residue_where_effect_acts": round(overlap, 3)}
-    if share >= FORM_SHARE and overlap >= FORM_OVERLAP:
-        out.update(confidence="medium" if share >= 0.95 else "low", form_mismatch=True, explained=False)
-    else:
-        out.update(confidence=None, form_mismatch=False, explained=False)
+    if share >= FORM_CLAIM_SHARE and overlap >= FORM_OVERLAP:
+        out.update(confidence="medium", form_mismatch=True, explained=False)
+    else:  # 'low': most of the gap, but a wrong effect outside the library can do as much; not claimed
+        out.update(confidence="low" if share >= FORM_SHARE and overlap >= FORM_OVERLAP else None,
+                   form_mismatch=False, explained=False)
     return out
 
 
@@ -200,7 +203,7 @@ SENSOR_BY_UNIT = {"Pa": 0.2e5, "m": 0.02e-3, "m/s": 1e-3, "1": 0.002, "N*m": 0.2
 
 
 def suggest_test(candidates, data, reg, names, model_path=None, overrides=None, rtol=1e-6,
-                 nuisance=None) -> str:
+                 nuisance=None, sigma=None) -> str:
     """Where the predictions of the ambiguous candidates differ most, the excitation that separates them, and the
     unmeasured signal that would (both fitted models simulated on the record, compared against a typical sensor)."""
     a, b = candidates[0], candidates[1]
@@ -226,7 +229,7 @@ def suggest_test(candidates, data, reg, names, model_path=None, overrides=None, 
         try:
             sols = []
             for f in (a, b):
-                prob = Problem(f.effects, model_path, data, f.values(), overrides, rtol)
+                prob = Problem(f.effects, model_path, data, f.values(), overrides, rtol, sigma=sigma)
                 prob.nuisance = nuisance
                 sols.append(prob.solution(f.theta))
             if all(r is not None for r in sols):

@@ -34,7 +34,8 @@ when it is significantly better, and the report names the library effect with `f
 
 | variant                    | refines                | fitted besides the library's                        |
 |----------------------------|------------------------|-----------------------------------------------------|
-| stribeck_friction_shape    | stribeck_friction      | c_H (decay), f_v (viscous)                          |
+| stribeck_friction_shape    | stribeck_friction      | c_H (decay), delta_S (its exponent), f_v (viscous)  |
+| swash_lag_rate             | swash_lag              | eps_rate_max (the adjuster's rate limit)            |
 | coulomb_friction_viscous   | coulomb_friction       | f_v                                                 |
 | cylinder_leakage_exponent  | cylinder_leakage       | n_leak (leakage: power; 1 laminar .. 0.5 turbulent) |
 | entrained_air_exponent     | entrained_air          | n_air (the bubbles' polytropic exponent)            |
@@ -97,6 +98,7 @@ class Effect:
     nominal: bool = False  # not an effect: a nominal parameter of the model changed (an alternative explanation)
     refines: str = ""  # a free-form variant of this library effect, tried once that effect is chosen
     each: bool = False  # one value per component instead of one shared value
+    polish: bool = False  # a nominal value refitted beside a chosen effect only (never screened alone)
 
     @property
     def main(self) -> FitParam:
@@ -195,13 +197,22 @@ EFFECTS: dict[str, Effect] = {e.id: e for e in [
            reveal="a slow (isothermal) and a fast (adiabatic) charge of the accumulator by the same volume: a "
                   "smaller gas volume stiffens both alike, a polytropic gas law only the fast one; or read the "
                   "precharge and size at the accumulator"),
+    # the load mass, refitted beside a chosen effect that leaves a gap while its linearised nuisance is off by
+    # more than 1 %: a few per cent of mass shift the instant the net load reverses (where the check valves hand
+    # over), which no linear correction about the nominal mass follows
+    Effect("load_mass", "Moved mass other than nominal (weighed load, rod, fixtures), refitted with an effect",
+           (MASS,), (_p("m", "kg", 0.85, 1.15, 1.0, 1.05, 1.0, "lin", "kg", "moved mass", True),),
+           nominal=True, polish=True, signature="static pressure levels and the instant the net load reverses",
+           reveal="weigh the load, or hold it at rest in both load directions"),
     # free-form variants of library effects (tried once the effect is chosen; their fixed parameters fitted too)
-    Effect("stribeck_friction_shape", "Stribeck friction with its curve shape free (decay c_H and viscous f_v fitted)",
+    Effect("stribeck_friction_shape", "Stribeck friction with its curve shape free (decay c_H, its exponent delta_S "
+                                      "and viscous f_v fitted: exponential to Gaussian)",
            (CYL,), (_p("F_H", "N", 1.0, 2e4, 300.0, 800.0, 0.0, "lin", "N", "static friction above Coulomb"),
                     _p("F_C", "N", 1.0, 2e4, 300.0, 300.0, 0.0, "lin", "N", "Coulomb friction force"),
                     _p("c_H", "s/m", 2.0, 500.0, C_H_FIXED, C_H_FIXED, 0.0, "log", "s/m", "Stribeck decay"),
-                    _p("f_v", "N*s/m", 10.0, 1e5, F_V_FIXED, F_V_FIXED, 0.0, "log", "N*s/m", "viscous friction")),
-           options={"friction": "stribeck"}, group="friction", refines="stribeck_friction",
+                    _p("f_v", "N*s/m", 10.0, 1e5, F_V_FIXED, F_V_FIXED, 0.0, "log", "N*s/m", "viscous friction"),
+                    _p("delta_S", "1", 1.0, 3.0, 1.5, 2.0, 1.0, "lin", "1", "shape exponent of the decay")),
+           options={"friction": "stribeck_shaped"}, group="friction", refines="stribeck_friction",
            signature="as stribeck_friction, with the friction-velocity curve's decay and slope from the record"),
     Effect("coulomb_friction_viscous", "Coulomb friction with its viscous part f_v fitted",
            (CYL,), (_p("F_C", "N", 1.0, 2e4, 300.0, 600.0, 0.0, "lin", "N", "Coulomb friction force"),
@@ -215,6 +226,14 @@ EFFECTS: dict[str, Effect] = {e.id: e for e in [
                     _p("n_leak", "1", 0.3, 1.2, 1.0, 1.0, 1.0, "lin", "1", "leakage exponent")),
            options={"leakage": "power"}, refines="cylinder_leakage",
            signature="as cylinder_leakage, with the flow-pressure law from the record"),
+    Effect("swash_lag_rate", "Displacement control dynamics with a rate limit: first order with bandwidth f_bw "
+                             "whose rate saturates at eps_rate_max (the adjuster's servo valve)",
+           (PUMP,), (_p("f_bw", "1/s", 0.5, 500.0, 20.0, 8.0, math.inf, "log", "Hz",
+                        "displacement control bandwidth"),
+                     _p("eps_rate_max", "1/s", 0.5, 200.0, 20.0, 6.0, math.inf, "log", "1/s",
+                        "largest displacement rate (fraction of full displacement per second)")),
+           options={"displacement": "rate_limited"}, group="displacement", multimodal=True, refines="swash_lag",
+           signature="as swash_lag, with large command steps turned into ramps of one slope"),
     Effect("entrained_air_exponent", "Entrained air with the bubbles' polytropic exponent n_air fitted",
            (CYL,), (_p("x_air", "1", 1e-4, 0.2, 5e-3, 0.03, 0.0, "log", "1", "undissolved air volume fraction"),
                     _p("n_air", "1", 1.0, 1.4, 1.0, 1.2, 1.0, "lin", "1", "polytropic exponent of the bubbles")),
@@ -228,7 +247,7 @@ for _base in ("line_losses", "check_valve_cracking"):
     EFFECTS[f"{_base}_each"] = replace(_e, id=f"{_base}_each", title=_e.title + ", one value per component",
                                        refines=_base, each=True)
 
-LIBRARY = [e.id for e in EFFECTS.values() if not e.refines]  # screened in every round (nominal alternatives too)
+LIBRARY = [e.id for e in EFFECTS.values() if not e.refines and not e.polish]  # screened in every round
 REFINEMENTS: dict[str, list] = {}
 for _e in EFFECTS.values():
     if _e.refines:

@@ -20,7 +20,8 @@ from dcsim.studies.diagnosis.statistics import chi2, count, profile_initial_stat
 class Problem:
     """A candidate (a set of effects on the user's model) and its least-squares fit on a record."""
 
-    def __init__(self, effects, model_path, data, slots_values=None, overrides=None, rtol=1e-6, t_pre=0.5):
+    def __init__(self, effects, model_path, data, slots_values=None, overrides=None, rtol=1e-6, t_pre=0.5,
+                 sigma=None):
         self.effects = tuple(effects)
         self.label = " + ".join(self.effects) if self.effects else "model as is"
         self.model = load_model(model_path, overrides, refuse_machine="the diagnosis")
@@ -35,8 +36,9 @@ class Problem:
                 if k not in self.replay.base_params:
                     raise DiagnosisError(f"{self.label}: parameter {k} does not enter the equations")
         self.data = data
-        self.sigma = np.array([data.noise[n] for n in data.names])[:, None]
         self.meas = np.array([data.measurements[n] for n in data.names])
+        # the sensor noise, or per sample with the inputs' reconstruction uncertainty (reconstruction.py)
+        self.sigma = np.array([data.noise[n] for n in data.names])[:, None] if sigma is None else sigma
         self._cache: dict = {}
         self.theta = np.array([s.start for s in self.slots])
         self.nuisance = None  # (names, S, train columns, priors): nuisances profiled out of every residual

@@ -91,7 +91,7 @@ def nuisance_sensitivity(prob, E0):
         if unit not in OFFSET_PRIOR:
             continue
         col = np.zeros_like(E0)
-        col[i] = -1.0 / prob.sigma[i, 0]  # measured = true + offset: the residual drops by offset / sigma
+        col[i] = -1.0 / prob.sigma[i]  # measured = true + offset: the residual drops by offset / sigma
         names.append(f"offset {sig}"), cols.append(col), priors.append(OFFSET_PRIOR[unit])
         info[f"offset {sig}"] = {"kind": "sensor offset", "signal": sig, "unit": unit}
     if not cols:

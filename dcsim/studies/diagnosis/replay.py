@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dcsim.api import Model
-from dcsim.core.component import nearest
+from dcsim.core.component import nearest, walk
 from dcsim.cycles.cycle import Cycle
 from dcsim.cycles.signals import Samples
 from dcsim.io.measured import MeasuredData
@@ -49,6 +49,7 @@ class Replay:
         self.t_pre = t_pre
         self.names = data.names
         self.x0 = initial_states(dae, data)
+        self.x0.update(measured_pose(model, data))
         self.base_params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
         self.wall = 0.0
         self.runs = 0
@@ -81,15 +82,7 @@ class Replay:
 
 def initial_states(dae, data: MeasuredData) -> dict:
     """Measured states at the start: the mean over the initial rest (inputs constant, at most 0.5 s)."""
-    t = data.t
-    n = len(t)
-    still = n
-    for v in data.inputs.values():
-        span = np.nanmax(v) - np.nanmin(v)
-        moved = np.flatnonzero(np.abs(v - v[0]) > 1e-6 * max(span, 1e-12))
-        if moved.size:
-            still = min(still, int(moved[0]))
-    still = max(1, min(still, int(np.searchsorted(t, t[0] + 0.5)) + 1, n))
+    still = rest_samples(data)
     x0 = {}
     names = set(dae.x_names)
     for name, y in data.measurements.items():
@@ -99,6 +92,43 @@ def initial_states(dae, data: MeasuredData) -> dict:
             if seg.size:
                 x0[name] = float(np.mean(seg))
     return x0
+
+
+def measured_pose(model: Model, data: MeasuredData) -> dict:
+    """A machine's linkage pose at the start from the measured cylinder strokes ('<drive>_cyl.rod.x', the mean
+    over the initial rest): its joint angles are the held states, but a record measures strokes (empty for a
+    component model, or a record without strokes)."""
+    machine = model.machine
+    if machine is None or not hasattr(machine, "pose_from_strokes"):
+        return {}
+    still = rest_samples(data)
+    strokes = {}
+    for drive in machine.mech.actuator_names:
+        y = data.measurements.get(f"{drive}_cyl.rod.x")
+        if y is not None and np.isfinite(y[:still]).any():
+            strokes[drive] = float(np.nanmean(y[:still]))
+    if not strokes:
+        return {}
+    names = set(model.dae.x_names)
+    out = {}
+    for c in walk(model.system):
+        if type(c).__name__ == "PlanarLinkage":
+            pose = machine.pose_from_strokes(strokes)
+            out.update({f"{c.path}.q_{j}": q for j, q in pose.items() if f"{c.path}.q_{j}" in names})
+    return out
+
+
+def rest_samples(data: MeasuredData) -> int:
+    """The samples of the record's initial rest: until the first input moves, at most 0.5 s."""
+    t = data.t
+    n = len(t)
+    still = n
+    for v in data.inputs.values():
+        span = np.nanmax(v) - np.nanmin(v)
+        moved = np.flatnonzero(np.abs(v - v[0]) > 1e-6 * max(span, 1e-12))
+        if moved.size:
+            still = min(still, int(moved[0]))
+    return max(1, min(still, int(np.searchsorted(t, t[0] + 0.5)) + 1, n))
 
 
 def run_settled(model: Model, t0, t_end, dt, inputs, params, x0, opts, t_pre=0.5):

@@ -77,7 +77,8 @@ def build_report(model_path, data, fit0: Fitted, current: Fitted, chosen, verdic
         "model": str(model_path), "data": str(data.path), "sidecar": str(data.sidecar) if data.sidecar else None,
         "created": _dt.datetime.now().isoformat(timespec="seconds"),
         "effect": library_name(effect),
-        "effects": [library_name(e) for e in chosen] if changed else [],
+        "effects": [library_name(e) for e in chosen if not EFFECTS[e].polish] if changed else [],
+        "nominal_refit": {k: p for k, p in after.params().items() if EFFECTS[p["effect"]].polish} if changed else {},
         "form": list(chosen) if changed and any(EFFECTS[e].refines for e in chosen) else None,
         "confidence": v.get("confidence") if changed else None,
         "form_mismatch": bool(v.get("form_mismatch")) if changed else False,
@@ -133,8 +134,9 @@ def _effect_named(v: dict, chosen) -> str:
     """What the report names: the chosen effects only when they explain the gap (or most of it, in another form)."""
     if v["verdict"] == "ambiguous":
         return "ambiguous"
-    if v["verdict"] == "effect" and (v.get("explained") or v.get("form_mismatch")) and chosen:
-        return " + ".join(chosen)
+    named = [e for e in chosen if not EFFECTS[e].polish]  # a refitted nominal value is not an effect
+    if v["verdict"] == "effect" and (v.get("explained") or v.get("form_mismatch")) and named:
+        return " + ".join(named)
     return "none"
 
 
@@ -158,7 +160,8 @@ def _undecided_fields(v: dict, effect, changed, chosen, N) -> dict:
     if not changed and v.get("best") is not None and v["verdict"] == "effect":
         b = v["best"]
         out["best_partial"] = {"effects": list(chosen) or list(b.effects), "params": b.params(),
-                               "rms": round(math.sqrt(b.chi2_all / N), 4)}
+                               "rms": round(math.sqrt(b.chi2_all / N), 4), "share_removed": v.get("share_removed"),
+                               "confidence": v.get("confidence")}
     return out
 
 
@@ -212,10 +215,12 @@ def format_report(r: dict) -> str:
     elif eff == "none":
         if r.get("best_partial"):
             bp = r["best_partial"]
+            share = (f"removes {100 * bp['share_removed']:.0f} % of the gap but " if bp.get("share_removed")
+                     else "")
             lines.append(f"  verdict: none. The best candidate, {' + '.join(bp['effects'])} "
-                         f"({fmt_params(bp['params'])}), is significant but leaves RMS {bp['rms']:.3g}: it does not "
-                         f"explain the gap (an effect outside the library, or several: try --max-effects 2). The "
-                         f"model is not changed.")
+                         f"({fmt_params(bp['params'])}), is significant but {share}leaves RMS {bp['rms']:.3g}: it "
+                         f"does not explain the gap (an effect outside the library that acts alike, the effect in a "
+                         f"form no variant has, or several: try --max-effects 2). The model is not changed.")
         else:
             lines.append(f"  verdict: none ({r.get('reason') or 'no significant gap'}). The model is not changed.")
     else:

@@ -65,13 +65,15 @@ from dcsim.core.component import nearest
 from dcsim.foundations.jsonfile import write_json
 from dcsim.io.measured import read_measured
 from dcsim.studies.diagnosis.augmented import write_augmented_yaml
-from dcsim.studies.diagnosis.decide import (bic, decide, effective_gain, explains, grade, neff_fraction, screen_note,
-                                            suggest_test)
+from dcsim.studies.diagnosis.decide import (bic, decide, effective_gain, explains, grade, implausible, neff_fraction,
+                                            screen_note, suggest_test)
 from dcsim.studies.diagnosis.effects import EFFECTS, LIBRARY, REFINEMENTS, applicability
 from dcsim.studies.diagnosis.fit import Fitted, Problem
+from dcsim.studies.diagnosis.machine import machine_source
 from dcsim.studies.diagnosis.report import build_report, fmt_params, format_report, gap_text, rank_entry
 from dcsim.studies.diagnosis.settings import N_FULL, SIG_MARGIN, DiagnosisError, diagnosis_workers
 from dcsim.studies.diagnosis.nuisance import nuisance_sensitivity
+from dcsim.studies.diagnosis.reconstruction import reconstruction_sigma
 from dcsim.studies.diagnosis.statistics import count, holdout_mask, lag1, regions, rms_table, where
 from dcsim.studies.diagnosis.uncertainty import parameter_uncertainty
 from dcsim.studies.diagnosis.workers import RecordFit, open_pool, run_tasks
@@ -79,14 +81,15 @@ from dcsim.studies.diagnosis.workers import RecordFit, open_pool, run_tasks
 
 def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=None, sidecar=None,
              allow_missing=False, plots=True, log=print, rtol=1e-6, overrides: dict | None = None,
-             n_full: int = N_FULL, workers: int | None = None) -> dict:
+             n_full: int = N_FULL, workers: int | None = None, system: str | None = None) -> dict:
     """Run the diagnosis. Returns the report dict (also written to out_dir/diagnosis.json when out_dir is given).
 
     effects: a subset of the library to consider (default all); workers: processes for the candidate fits
-    (default min(2, cores), or the environment variable DCSIM_WORKERS)."""
+    (default min(2, cores), or the environment variable DCSIM_WORKERS); system: the system of a machine file
+    ('dc', 'ls'; machine.py: the record's shaft speed is replayed where it carries one)."""
     wall0 = time.perf_counter()
     log = log or (lambda *a, **k: None)
-    model_path = Path(model_path)
+    model_path = machine_source(model_path, system, data_path)  # a Path, or a machine file's ModelSource
     pool_ids = _library_subset(effects)
     data = probe_data(model_path, data_path, sidecar, allow_missing, overrides)
     log(f"dcsim diagnose: model {model_path}, data {data.path} ({data.t[-1] - data.t[0]:.3g} s, {len(data.t)} "
@@ -113,10 +116,9 @@ def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=
     claimed = bool(verdict and verdict.get("verdict") == "effect"
                    and (verdict.get("explained") or verdict.get("form_mismatch")))
     final_prob = after_res = None
-    extra = {"nuisance_info": ctx.nuisance_info}
+    extra = {"nuisance_info": ctx.nuisance_info, "input_reconstruction": ctx.reconstruction}
     if claimed:
-        final_prob = Problem(tuple(chosen), model_path, data, current.values(), overrides, rtol)
-        final_prob.nuisance = ctx.nuisance
+        final_prob = ctx.problem(tuple(chosen), current.values())
         after_res = final_prob.solution(current.theta)
         stats["simulations"] += 1
         extra["uncertainty"] = parameter_uncertainty(final_prob, current.theta, ctx.train, current.stderr)
@@ -154,7 +156,8 @@ def probe_data(model_path, data_path, sidecar, allow_missing, overrides):
 def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem, np.ndarray]:
     """The record's fitting context, the model as is with the nuisances (load, bulk modulus, sensor offsets:
     nuisance.py) profiled out of every residual, and the residual of the model as given (only its initial states
-    profiled): the gap the user's model leaves, reported as rms_before."""
+    profiled): the gap the user's model leaves, reported as rms_before. Every residual is normalised by the sensor
+    noise widened where the record's sampling leaves the inputs unknown (reconstruction.py)."""
     hold = holdout_mask(data.t)
     train_cols, hold_cols = np.flatnonzero(~hold), np.flatnonzero(hold)
     plain = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols)
@@ -163,10 +166,15 @@ def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem, np
     if E_raw is None:
         raise DiagnosisError(f"{model_path}: the model does not simulate the record {data.path} (IDAS failed); "
                              f"check the inputs and the initial state")
+    sigma, recon = reconstruction_sigma(base)
+    base.sigma = sigma
+    base._cache.clear()
+    E_raw = base.evaluate(base.theta)
     nuis_names, S, priors, info = nuisance_sensitivity(base, E_raw)
     nuisance = (nuis_names, S, train_cols, priors) if nuis_names else None
-    ctx = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols, nuisance)
+    ctx = RecordFit(model_path, data, overrides, rtol, train_cols, hold_cols, nuisance, sigma)
     ctx.nuisance_info = info
+    ctx.reconstruction = recon
     return ctx, ctx.problem((), None), E_raw
 
 
@@ -182,7 +190,8 @@ def _search(pool, ctx: RecordFit, base: Problem, fit0: Fitted, reg, pool_ids, ma
         decision = decide(current, fitted, N, fit0, ctx.hold)
         if decision["verdict"] == "ambiguous":
             decision["suggested_test"] = suggest_test(decision["candidates"], ctx.data, reg, ctx.data.names,
-                                                      ctx.model_path, ctx.overrides, ctx.rtol, ctx.nuisance)
+                                                      ctx.model_path, ctx.overrides, ctx.rtol, ctx.nuisance,
+                                                      ctx.sigma)
         rounds.append({"round": rnd, "base": list(chosen), "decision": decision["verdict"],
                        "ranking": [rank_entry(r, current, N, ctx.train) for r in ranking]})
         if decision["verdict"] in ("none", "ambiguous"):
@@ -193,6 +202,7 @@ def _search(pool, ctx: RecordFit, base: Problem, fit0: Fitted, reg, pool_ids, ma
             break
         decision = _drop_redundant(pool, ctx, chosen, decision, N, stats, log, overturned)
         decision = _refine(pool, ctx, decision, current, fit0, N, stats, log)
+        decision = _polish_mass(pool, ctx, decision, current, fit0, N, stats, log)
         verdict = decision
         chosen = list(decision["best"].effects)
         current = decision["best"]
@@ -218,8 +228,9 @@ def _refine(pool, ctx: RecordFit, decision, before: Fitted, fit0: Fitted, N, sta
             prob = ctx.problem(effects, vals)
         except DiagnosisError:
             continue
-        specs.append({"kind": "fit", "effects": effects, "values": vals,
-                      "theta": [vals.get(sl.keys[0], sl.start) for sl in prob.slots], "max_iter": 8})
+        # up to 16 iterations: a variant frees 2-5 parameters at once, from the library form's optimum
+        specs.append({"kind": "fit", "effects": effects, "values": vals, "max_iter": 16,
+                      "theta": [vals.get(sl.keys[0], start_from_record(sl, ctx.data)) for sl in prob.slots]})
     c = neff(best)
     tried = []
     for spec, out in zip(specs, run_tasks(pool, specs)):
@@ -240,6 +251,53 @@ def _refine(pool, ctx: RecordFit, decision, before: Fitted, fit0: Fitted, N, sta
         decision.update(explained=explained, rms_after=round(rms_after, 4))
         decision.update(grade(best, before, fit0, explained))
     return decision
+
+
+def _polish_mass(pool, ctx: RecordFit, decision, before: Fitted, fit0: Fitted, N, stats, log) -> dict:
+    """The chosen effect refitted with the load mass free (effects 'load_mass'), when it leaves a gap and the
+    profiled mass sits more than 1 % off nominal: the linear mass correction is then not accurate (the load
+    reversal). The joint fit replaces the effect's when it is significantly better (corrected BIC over
+    SIG_MARGIN) and the mass stays inside its range; the mass is reported as a nominal refit, not an effect."""
+    best = decision["best"]
+    dx = best.nuisance.get("load_mass", 0.0)
+    if decision.get("explained") or "load_mass" in best.effects or abs(dx) < 0.01 \
+            or applicability(ctx.problem((), None).model, EFFECTS["load_mass"]):
+        return decision
+    effects = tuple(best.effects) + ("load_mass",)
+    vals = best.values()
+    prob = ctx.problem(effects, vals)
+    theta = [vals.get(sl.keys[0], sl.start * (1 + dx) if sl.effect == "load_mass" else sl.start)
+             for sl in prob.slots]
+    out = run_tasks(pool, [{"kind": "fit", "effects": effects, "values": vals, "theta": theta, "max_iter": 10}])[0]
+    stats["simulations"] += out.get("runs", 0)
+    alt = out.get("fitted")
+    if alt is None:
+        return decision
+    c = neff(best)
+    gain = c * (best.chi2_all - alt.chi2_all) - (alt.k - best.k) * math.log(max(c * N, 2))
+    log(f"  with the load mass refitted {' + '.join(alt.effects):26s} RMS {math.sqrt(alt.chi2_all / N):7.3f}  "
+        f"corrected BIC gain {gain:.1f}")
+    if gain <= SIG_MARGIN or implausible(alt, best):
+        return dict(decision, mass_refit={"corrected_bic_gain": round(gain, 1), "kept": False})
+    explained, rms_after = explains(alt, fit0, N)
+    decision = dict(decision, best=alt, effect=" + ".join(alt.effects), explained=explained,
+                    rms_after=round(rms_after, 4), mass_refit={"corrected_bic_gain": round(gain, 1), "kept": True})
+    decision.update(grade(alt, before, fit0, explained))
+    return decision
+
+
+def start_from_record(slot, data) -> float:
+    """A variant parameter's start: where the record itself says, or the library's. A rate limit starts at the
+    largest rate of the measured displacement (3-sample mean): a limit above every rate the record shows never
+    acts, gives the fit no gradient and would keep it where it started."""
+    if slot.param.name == "eps_rate_max":
+        k = np.ones(3) / 3
+        rates = [float(np.nanmax(np.abs(np.gradient(np.convolve(y, k, mode="valid"), data.t[1:-1]))))
+                 for n, y in data.measurements.items() if n.endswith(".eps") and len(y) > 4]
+        if rates:
+            lo, hi = slot.param.bounds
+            return min(max(max(rates), lo), hi)
+    return slot.start
 
 
 def neff(f: Fitted) -> float:

@@ -12,6 +12,10 @@ NOMINAL_MARGIN = 30.0  # an effect against a nominal alternative (a value known 
 EXPLAINED_RMS = 1.5  # normalised RMS after, in multiples of the noise floor
 EXPLAINED_SHARE = 0.7  # share of the excess chi^2 an explaining effect removes
 FORM_SHARE = 0.85  # share of the excess chi^2 a right effect of another form removes (graded verdict)
+# share below which a form mismatch is not claimed: at 85-95 % an effect outside the library that drains or loads
+# the circuit like a library one (a rod-seal leak to tank read as pump slip, 90 %) is not told from a right effect
+# of another form (a Gaussian Stribeck curve read as exponential, 90 %); both are reported as partial, not named
+FORM_CLAIM_SHARE = 0.95
 FORM_OVERLAP = 0.6  # share of the residue that must sit where that effect acts (else another effect is left)
 HOLDOUT_BLOCK = 0.05  # s; every third block is held out of the fit (short: a valve event lasts 0.1-0.3 s)
 N_FULL = 3  # candidates fitted fully after screening

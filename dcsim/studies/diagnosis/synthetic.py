@@ -64,7 +64,7 @@ def make_hidden_effect_record(out_csv, effect: str = "none", magnitude: float = 
         meas[n] = np.asarray(sol[n], float) + rng.normal(0.0, sig[n], len(sol.t))
     rel = os.path.relpath(Path(model).resolve(), out_csv.parent.resolve())
     rel_cycle = os.path.relpath(Path(cycle).resolve(), out_csv.parent.resolve())
-    header = _record_header(out_csv, rel, rel_cycle, t_end, step, effect, blind, bool(sets), noise, seed, rtol, atol,
+    header = record_header(out_csv, rel, rel_cycle, t_end, step, effect, blind, bool(sets), noise, seed, rtol, atol,
                             init, dae.u_names)
     display = {"load.x": "mm", "ctrl.x_ref": "mm", "ctrl.v_ref": "mm/s", "load.F_ext": "kN"}
     write_measured(out_csv, sol.t, ins, meas, units, sig, header, display, model=rel)
@@ -79,7 +79,7 @@ def make_hidden_effect_record(out_csv, effect: str = "none", magnitude: float = 
     return truth
 
 
-def _record_header(out_csv, rel, rel_cycle, t_end, step, effect, blind, deviations, noise, seed, rtol, atol, init,
+def record_header(out_csv, rel, rel_cycle, t_end, step, effect, blind, deviations, noise, seed, rtol, atol, init,
                    inputs) -> str:
     """The comment block of a synthetic record: what made it, but none of the hidden values."""
     lines = [
@@ -89,7 +89,7 @@ def _record_header(out_csv, rel, rel_cycle, t_end, step, effect, blind, deviatio
         ("hidden effect: (not stated: blind record)" if blind else
          f"hidden effect: {effect}" + ("" if effect == "none" else " (its parameter values are in the truth file)")),
         "deviations outside the effect library: " + ("see the truth file" if deviations else "none"),
-        f"sensor noise: white Gaussian, {noise:g} x the rig's sensor noise (standard deviations in the sidecar)",
+        f"sensor noise: white Gaussian, {noise:g} x the sensors' noise (standard deviations in the sidecar)",
         f"seed: {seed}; solver: IDAS rtol {rtol:g}, atol {atol:g} (of the nominal scales); initialisation: {init}",
         f"inputs (replayed, noise-free): {', '.join(inputs)}",
         f"truth: {out_csv.with_suffix('').name}.truth.yaml (never read by dcsim diagnose)",

@@ -32,19 +32,21 @@ class RecordFit:
     train: np.ndarray  # training columns (samples)
     hold: np.ndarray  # held-out columns
     nuisance: tuple | None = None  # (names, sensitivities, training columns, priors), see profile_initial_states
+    sigma: np.ndarray | None = None  # per-sample noise with the input reconstruction (reconstruction.py)
     problems: dict = field(default_factory=dict)
     nuisance_info: dict = field(default_factory=dict)  # what each nuisance is (nuisance.nuisance_sensitivity)
+    reconstruction: dict = field(default_factory=dict)  # how the input reconstruction widened the noise
 
     def init_args(self) -> tuple:
         """The arguments of init_worker that rebuild this (without its cache) in a worker process."""
-        return (self.model_path, self.data, self.overrides, self.rtol, self.train, self.hold, self.nuisance)
+        return (self.model_path, self.data, self.overrides, self.rtol, self.train, self.hold, self.nuisance, self.sigma)
 
     def problem(self, effects, values) -> Problem:
         key = (tuple(effects), tuple(sorted((values or {}).items())))
         if key not in self.problems:
             if len(self.problems) > MAX_CACHED_PROBLEMS:
                 self.problems.clear()
-            prob = Problem(effects, self.model_path, self.data, values, self.overrides, self.rtol)
+            prob = Problem(effects, self.model_path, self.data, values, self.overrides, self.rtol, sigma=self.sigma)
             prob.nuisance = self.nuisance
             self.problems[key] = prob
         return self.problems[key]
