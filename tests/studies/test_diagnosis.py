@@ -89,6 +89,7 @@ def test_robust_to_noise_and_a_nominal_mismatch(tmp_path):
     assert r["rms_after"]["overall"] <= 1.5
 
 
+@pytest.mark.slow  # 2-6 min: two rounds of the whole library; the study's two-effect records cover it too
 def test_two_hidden_effects_with_max_effects_2(tmp_path):
     csv, truth = record(tmp_path, effect="pump_torque_loss", seed=15,
                         sets={"pump.displacement": "first_order", "pump.f_bw": 8.0})

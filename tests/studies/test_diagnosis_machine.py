@@ -177,6 +177,7 @@ def test_hidden_line_losses_on_the_boom_are_found(boom_line_record, tmp_path):
     assert m.get("boom_left_hose_a.zeta") == pytest.approx(zeta, rel=1e-3)
 
 
+@pytest.mark.slow  # the negative control on the machine (30-50 s); the rig's negative controls run by default
 def test_clean_machine_record_gives_no_claim(tmp_path, cycle_file):
     path = tmp_path / "clean.csv"
     make_machine_record(path, MACHINE, "dc", cycle_file, "none", seed=4)

@@ -67,6 +67,7 @@ from dcsim.core.component import System
 from dcsim.cycles.cycle import Cycle
 from dcsim.cycles.signals import Table
 
+RUN_S = 40.0  # s, interpreted: not scored (it stops at 2.4 s), so left to the long cases
 NAME = "Load sensing system (Hopsan example Load Sensing System)"
 DATA = "Load Sensing System.hvd"
 # section i: (Hopsan's reference start [s], duty cycle, .hvd column of its position). Hopsan's names: s0 = valve

@@ -47,8 +47,11 @@ def test_load_damping_is_named_and_a_mass_mismatch_is_profiled(tmp_path):
                sets={"load.d": 8000.0, "load.m": 1030.0}, seed=13)
     assert r["effect"] == "load_damping" and r["confidence"] in ("high", "medium")
     assert abs(r["params"]["load.d"]["value"] / 8000.0 - 1) < 0.15
-    found = r["nuisance"]["after"]["load_mass"]["value"]
-    assert 0.01 < found < 0.05  # the +3 % mass is taken by the nuisance, not by an effect
+    after = r["nuisance"]["after"]
+    # the +3 % mass is taken by the nuisances, not by an effect: its weight by the mass and the static force
+    # together (at this cycle's accelerations the record hardly tells them apart; the ridge splits it by priors)
+    assert 0.02 < after["load_mass"]["value"] + after["static_force"]["value"] < 0.04
+    assert after["load_mass"]["value"] > 0.0
     lo, hi = r["uncertainty"]["load.d"]["ci95"]
     assert lo < r["params"]["load.d"]["value"] < hi
 
