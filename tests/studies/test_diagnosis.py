@@ -43,8 +43,16 @@ def main_error(report, truth, effect):
 
 
 # ------------------------------------------------------------------------------------------ every effect
-# the library's effects (not the free-form variants, tried only after their effect, nor the nominal alternative)
-@pytest.mark.parametrize("effect", [e for e in EFFECTS if not EFFECTS[e].refines and not EFFECTS[e].nominal])
+# the library's effects (not the free-form variants, tried only after their effect, nor the nominal alternative);
+# three run by default (a leak, a pump loss, a dynamic lag); the others with -m slow, to keep the default run
+# within CI's 10 minutes (stribeck_friction is also the shipped record of the CLI test below; the independent
+# study names every one of them: README)
+LONG_EFFECTS = ("coulomb_friction", "stribeck_friction", "check_valve_cracking", "entrained_air", "line_losses",
+                "pump_torque_loss", "accumulator_polytropic", "load_damping")
+
+
+@pytest.mark.parametrize("effect", [pytest.param(e, marks=pytest.mark.slow) if e in LONG_EFFECTS else e
+                                    for e in EFFECTS if not EFFECTS[e].refines and not EFFECTS[e].nominal])
 def test_hidden_effect_is_named_fitted_and_closes_the_gap(tmp_path, effect):
     csv, truth = record(tmp_path, effect=effect, magnitude=1.0, seed=11)
     r = run(csv)
