@@ -77,6 +77,7 @@ def test_no_hidden_effect_gives_none_and_leaves_the_model(tmp_path):
     assert json.loads((out / "diagnosis.json").read_text())["effect"] == "none"
 
 
+@pytest.mark.slow  # 1-2 min; the study's two outside-library records (rod mount, rod-seal leak) cover it too
 def test_effect_outside_the_library_is_not_claimed_as_explained(tmp_path):
     # viscous damping in the load's guides (Mass.d), with the library's load_damping left out: no other effect has
     # a free viscous term; Coulomb friction mimics part of it

@@ -67,6 +67,7 @@ def test_smaller_accumulator_is_ambiguous_with_the_polytropic_gas_law(tmp_path):
         assert "isothermal" in r["suggested_test"]
 
 
+@pytest.mark.slow  # the study's two turbulent-leak records cover it too
 def test_turbulent_leak_is_named_cylinder_leakage_with_its_exponent(tmp_path):
     # a broken piston seal: orifice-like leakage (n = 0.5), outside the library's laminar form
     G = 1.0 / 100 * 1e-3 / 60 / 1e5
