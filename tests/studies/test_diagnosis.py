@@ -47,7 +47,7 @@ def main_error(report, truth, effect):
 # three run by default (a leak, a pump loss, a dynamic lag); the others with -m slow, to keep the default run
 # within CI's 10 minutes (stribeck_friction is also the shipped record of the CLI test below; the independent
 # study names every one of them: README)
-LONG_EFFECTS = ("coulomb_friction", "stribeck_friction", "check_valve_cracking", "entrained_air", "line_losses",
+LONG_EFFECTS = ("cylinder_leakage", "pump_leakage", "swash_lag", "coulomb_friction", "stribeck_friction", "check_valve_cracking", "entrained_air", "line_losses",
                 "pump_torque_loss", "accumulator_polytropic", "load_damping")
 
 
@@ -111,6 +111,7 @@ def test_two_hidden_effects_with_max_effects_2(tmp_path):
     assert abs(two["params"]["pump.C_f"]["value"] / truth["values"]["pump.C_f"] - 1) < 0.2
 
 
+@pytest.mark.slow  # CI's 10-minute budget
 def test_two_candidates_that_explain_the_record_equally_are_ambiguous(tmp_path):
     # a weak internal leak seen only by the position and the swash angle, in three times the sensor noise: piston
     # leakage (oil stays in the circuit) and pump slip (oil lost to the case) need the same extra displacement

@@ -41,6 +41,7 @@ def test_ridge_prior_keeps_a_nuisance_near_nominal_unless_the_record_asks():
     assert abs(free["a"] - 2.0) < 1e-9 and abs(tight["a"] - 200 / (100 + 1e4)) < 1e-9
 
 
+@pytest.mark.slow  # CI's 10-minute budget
 def test_load_damping_is_named_and_a_mass_mismatch_is_profiled(tmp_path):
     # viscous damping of the load's guides with the load 3 % heavier than the model's nominal mass
     r, _ = run(tmp_path, ["load_damping", "coulomb_friction", "line_losses"], effect="none",
