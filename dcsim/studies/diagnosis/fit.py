@@ -117,16 +117,21 @@ class Problem:
         key = self._key(theta)
         if key not in self._cache:
             res = self.replay.run(self.values(theta))
-            if res is None:
-                self._cache[key] = None
-            else:
-                E = (res.Y - self.meas) / self.sigma
-                if self.nuisance is not None:
-                    E, shift = profile_initial_states(E, *self.nuisance)
-                    res.x0_shift = shift
-                self._cache[key] = (E, res)
+            self._cache[key] = None if res is None else (self.normalised(res), res)
         hit = self._cache[key]
         return None if hit is None else hit[0]
+
+    def normalised(self, res):
+        """A replay's residuals over the noise, with the nuisances profiled out (their shift kept on res)."""
+        E = (res.Y - self.meas) / self.sigma
+        if self.nuisance is not None:
+            E, res.x0_shift = profile_initial_states(E, *self.nuisance)
+        return E
+
+    def set_sigma(self, sigma):
+        """Normalise by another noise (per sample): the cached runs are renormalised, not run again."""
+        self.sigma = sigma
+        self._cache = {k: None if hit is None else (self.normalised(hit[1]), hit[1]) for k, hit in self._cache.items()}
 
     @staticmethod
     def _key(theta):

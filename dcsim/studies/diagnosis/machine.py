@@ -53,9 +53,8 @@ from dcsim.io.csvdata import read_table
 from dcsim.io.measured import write_measured
 from dcsim.io.model_yaml import merged_model_dict
 from dcsim.studies.diagnosis.effects import EFFECTS, components_of, value_from_magnitude, yaml_quantity
-from dcsim.studies.diagnosis.replay import SolutionTail, run_settled
 from dcsim.studies.diagnosis.settings import DiagnosisError
-from dcsim.studies.diagnosis.synthetic import record_header
+from dcsim.studies.diagnosis.synthetic import record_header, settled_run
 
 SHAFT = "ShaftSpeed"
 
@@ -228,13 +227,7 @@ def make_machine_record(out_csv, model="models/excavator.yaml", system="dc", cyc
     cycle = cycle or m.run_settings.get("cycle")
     cyc = machine_cycle(m, cycle, speed_droop)
     dae = m.dae
-    inputs = cyc.bind({d.name: d.unit for d in dae.u})
-    t_end = float(duration if duration is not None else cyc.duration)
-    step = float(dt if dt is not None else cyc.dt)
-    params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
-    opts = m.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear", compile=False)  # as the replay runs
-    sol_full, n_pre, init = run_settled(m, 0.0, t_end, step, inputs, params, None, opts, SETTLE_S)
-    sol = SolutionTail(sol_full, n_pre)
+    sol, init, t_end, step = settled_run(m, cyc, duration, dt, rtol, atol, SETTLE_S)
     rng = np.random.default_rng(seed)
     sigmas = dict(measured) if measured else {n: sensor_noise(n) for n in machine_signals(m)}
     ins = {n: np.asarray(sol[n], float) for n in dae.u_names}

@@ -22,7 +22,7 @@ def reconstruction_sigma(prob) -> tuple[np.ndarray, dict]:
     second replay fails."""
     replay = prob.replay
     sigma = np.broadcast_to(prob.sigma, prob.meas.shape).astype(float)
-    base = replay.run(prob.values(prob.theta))
+    base = prob.solution(prob.theta)  # the straight replay, as evaluated (cached)
     opts = replay.opts
     replay.opts = dataclasses.replace(opts, inputs="spline")
     try:

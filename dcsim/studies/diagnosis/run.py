@@ -167,8 +167,7 @@ def _baseline(model_path, data, overrides, rtol) -> tuple[RecordFit, Problem, np
         raise DiagnosisError(f"{model_path}: the model does not simulate the record {data.path} (IDAS failed); "
                              f"check the inputs and the initial state")
     sigma, recon = reconstruction_sigma(base)
-    base.sigma = sigma
-    base._cache.clear()
+    base.set_sigma(sigma)
     E_raw = base.evaluate(base.theta)
     nuis_names, S, priors, info = nuisance_sensitivity(base, E_raw)
     nuisance = (nuis_names, S, train_cols, priors) if nuis_names else None

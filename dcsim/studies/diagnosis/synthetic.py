@@ -46,15 +46,8 @@ def make_hidden_effect_record(out_csv, effect: str = "none", magnitude: float = 
                 truth_values[k] = v
     for k, v in (sets or {}).items():
         m.set(k, v)
-    cyc = Cycle.from_yaml(cycle)
     dae = m.dae
-    inputs = cyc.bind({d.name: d.unit for d in dae.u})
-    t_end = float(duration if duration is not None else cyc.duration)
-    step = float(dt if dt is not None else cyc.dt)
-    params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
-    opts = m.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear", compile=False)  # as the replay runs
-    sol_full, n_pre, init = run_settled(m, 0.0, t_end, step, inputs, params, None, opts)
-    sol = SolutionTail(sol_full, n_pre)
+    sol, init, t_end, step = settled_run(m, Cycle.from_yaml(cycle), duration, dt, rtol, atol)
     rng = np.random.default_rng(seed)
     units = dict(zip(dae.y_names, dae.y_units))
     ins = {n: np.asarray(sol[n], float) for n in dae.u_names}
@@ -77,6 +70,20 @@ def make_hidden_effect_record(out_csv, effect: str = "none", magnitude: float = 
     truth_path.write_text("# TRUTH of a synthetic record: the hidden effect and its values. dcsim diagnose never "
                           "reads this file.\n" + yaml.safe_dump(jsonable(truth), sort_keys=False))
     return truth
+
+
+def settled_run(m, cyc, duration, dt, rtol, atol, t_pre=0.5):
+    """(solution from t = 0, how it was initialised, t_end, output step) of model m on cycle cyc, run as the
+    diagnosis replays a record (run_settled, straight inputs, interpreted): a synthetic record and its replay start
+    alike."""
+    dae = m.dae
+    inputs = cyc.bind({d.name: d.unit for d in dae.u})
+    t_end = float(duration if duration is not None else cyc.duration)
+    step = float(dt if dt is not None else cyc.dt)
+    params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
+    opts = m.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear", compile=False)
+    sol_full, n_pre, init = run_settled(m, 0.0, t_end, step, inputs, params, None, opts, t_pre)
+    return SolutionTail(sol_full, n_pre), init, t_end, step
 
 
 def record_header(out_csv, rel, rel_cycle, t_end, step, effect, blind, deviations, noise, seed, rtol, atol, init,

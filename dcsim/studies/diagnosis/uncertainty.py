@@ -13,7 +13,6 @@ import math
 import numpy as np
 
 from dcsim.studies.diagnosis.effects import EFFECTS, components_of
-from dcsim.studies.diagnosis.statistics import profile_initial_states
 
 # plausible range of the parameters each effect fixes (factor on the fixed value, or absolute for an exponent)
 SECONDARY = {
@@ -66,9 +65,7 @@ def parameter_uncertainty(prob, theta, cols, stderr=None) -> dict:
         res = prob.replay.run({**prob.values(theta), **{k: moved for k in keys}})
         if res is None:
             continue
-        E1 = (res.Y - prob.meas) / prob.sigma
-        if prob.nuisance is not None:
-            E1, _ = profile_initial_states(E1, *prob.nuisance)
+        E1 = prob.normalised(res)
         dr = np.nan_to_num((E1 - E0)[:, cols].ravel())
         du = -Ainv @ (J.T @ dr)  # the shift of the fit if phi were `moved` instead of val (linearised)
         half = 0.5 * (hi - lo) / abs(moved - val)  # scale to half the plausible range
