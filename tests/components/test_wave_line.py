@@ -25,6 +25,20 @@ T = L / C
 AIRY_HALF = 0.4096  # X where the Airy step integral int_-inf^X Ai(-u) du reaches 1/2 (a mathematical constant)
 
 
+
+def closed_open(name, line):
+    """The line closed at A (a flow source, its flow a cycle input) and open at B: a stiff laminar orifice (K_c =
+    1e-4, as Hopsan's) to a pressure source whose pressure is a cycle input."""
+    s = System(name)
+    s.add(FlowSource("src"))
+    s.add(line)
+    s.add(LaminarOrifice("orifice", K_c=1e-4))
+    s.add(PressureSource("tank", actuation="input"))
+    s.connect("src.A", "line.A")
+    s.connect("line.B", "orifice.B")
+    s.connect("orifice.A", "tank.A")
+    return s
+
 def _line(**kw):
     return WaveLine("line", d=D, l=L, beta=BETA, rho=RHO, mu=MU, p0=0.0, **kw)
 
@@ -79,14 +93,7 @@ def test_step_reaches_the_closed_end_after_l_over_c(n):
 def test_closed_open_line_rings_at_c_over_4l():
     # closed at A (flow source at zero), open at B (a stiff laminar orifice to 1e6 Pa, K_c = 1e-4 as Hopsan's):
     # the line starting empty fills through B and rings at its quarter-wave frequency
-    s = System("closed_open")
-    s.add(FlowSource("src"))
-    s.add(_line(f_max=500.0))
-    s.add(LaminarOrifice("orifice", K_c=1e-4))
-    s.add(PressureSource("tank", actuation="input"))
-    s.connect("src.A", "line.A")
-    s.connect("line.B", "orifice.B")
-    s.connect("orifice.A", "tank.A")
+    s = closed_open("closed_open", _line(f_max=500.0))
     f_1 = C / (4 * L)
     cyc = Cycle("ring", 8 / f_1, 2e-4, signals={"src.Q": Table([0, 1], [0, 0]),
                                                 "tank.p": Table([0, 1e-3, 1], [0, 1e6, 1e6])})
@@ -148,14 +155,7 @@ def test_lossless_line_dissipates_nothing_and_registered():
 
 def _ringing(wall: str, eta_w: float, periods: int = 6):
     """A lossless closed-open line filled through its open end; the fundamental's amplitude in each period."""
-    s = System("closed_open_wall")
-    s.add(FlowSource("src"))
-    s.add(_line(friction="none", wall=wall, eta_w=eta_w, segments=30))
-    s.add(LaminarOrifice("orifice", K_c=1e-4))
-    s.add(PressureSource("tank", actuation="input"))
-    s.connect("src.A", "line.A")
-    s.connect("line.B", "orifice.B")
-    s.connect("orifice.A", "tank.A")
+    s = closed_open("closed_open_wall", _line(friction="none", wall=wall, eta_w=eta_w, segments=30))
     f_1 = C / (4 * L)
     cyc = Cycle("ring", periods / f_1, 1 / f_1 / 200, signals={"src.Q": Table([0, 1], [0, 0]),
                                                               "tank.p": Table([0, 1e-3, 1], [0, 1e6, 1e6])})
