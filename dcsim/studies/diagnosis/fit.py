@@ -13,7 +13,7 @@ from dcsim.foundations.units import UnitError, factor
 from dcsim.solve.search import golden_section
 from dcsim.studies.diagnosis.effects import EFFECTS, FitParam, apply_effects
 from dcsim.studies.diagnosis.replay import Replay
-from dcsim.studies.diagnosis.settings import LOWPASS_S, DiagnosisError
+from dcsim.studies.diagnosis.settings import LOWPASS_S, REPLAY_RTOL, DiagnosisError
 from dcsim.studies.diagnosis.statistics import chi2, count, profile_initial_states
 
 
@@ -26,7 +26,7 @@ def diagnosis_model(model_path, overrides=None):
 class Problem:
     """A candidate (a set of effects on the user's model) and its least-squares fit on a record."""
 
-    def __init__(self, effects, model_path, data, slots_values=None, overrides=None, rtol=1e-6, t_pre=0.5,
+    def __init__(self, effects, model_path, data, slots_values=None, overrides=None, rtol=REPLAY_RTOL, t_pre=0.5,
                  sigma=None):
         self.effects = tuple(effects)
         self.label = " + ".join(self.effects) if self.effects else "model as is"

@@ -13,7 +13,7 @@ from dcsim.cycles.cycle import Cycle
 from dcsim.cycles.signals import Samples
 from dcsim.io.measured import MeasuredData
 from dcsim.solve.simulate import SimulationError
-from dcsim.studies.diagnosis.settings import DiagnosisError
+from dcsim.studies.diagnosis.settings import REPLAY_RTOL, DiagnosisError
 
 
 @dataclass
@@ -26,7 +26,7 @@ class ReplayResult:
 class Replay:
     """Simulates one model on a measured record: inputs replayed, initial states from the record."""
 
-    def __init__(self, model: Model, data: MeasuredData, rtol=1e-6, atol=1e-6, t_pre=0.5):
+    def __init__(self, model: Model, data: MeasuredData, rtol=REPLAY_RTOL, atol=1e-6, t_pre=0.5):
         self.model, self.data = model, data
         dae = model.dae
         self.dae = dae
@@ -35,9 +35,12 @@ class Replay:
         # restarted path integrates only 1.6x faster (IDAS's own work per step dominates), not worth a compile per
         # candidate. The algebraics are IDAS's interpolated values (within its tolerance, far below sensor noise).
         # No energy ledger: a replay is compared with the record's signals only, and the quadratures (outside the
-        # error test: the same trajectory) were a quarter of the work of every run
+        # error test: the same trajectory) were a quarter of the work of every run. IDAS's error test on the states
+        # only (in an index-1 DAE the algebraics follow from them): at every sample the straight inputs' kink puts
+        # a jump in the algebraics' derivatives that their error test answers with tiny steps; a tighter rtol on
+        # the states (settings.REPLAY_RTOL) is then both cheaper and closer to the exact trajectory
         self.opts = model.solver_options(rtol=rtol, atol=atol, chunk=250, inputs="linear", compile=False,
-                                         polish_outputs=False, quadratures=False)
+                                         polish_outputs=False, quadratures=False, algebraic_error_test=False)
         t = data.t
         self.t0, self.t_end = float(t[0]), float(t[-1])
         self.dt = data.dt

@@ -74,14 +74,14 @@ from dcsim.studies.diagnosis.machine import machine_source
 from dcsim.studies.diagnosis.nuisance import nuisance_sensitivity
 from dcsim.studies.diagnosis.reconstruction import reconstruction_sigma
 from dcsim.studies.diagnosis.report import build_report, fmt_params, format_report, gap_text, rank_entry
-from dcsim.studies.diagnosis.settings import N_FULL, SIG_MARGIN, DiagnosisError, diagnosis_workers
+from dcsim.studies.diagnosis.settings import N_FULL, REPLAY_RTOL, SIG_MARGIN, DiagnosisError, diagnosis_workers
 from dcsim.studies.diagnosis.statistics import count, holdout_mask, regions, rms_table, where
 from dcsim.studies.diagnosis.uncertainty import parameter_uncertainty
 from dcsim.studies.diagnosis.workers import RecordFit, cached_here, open_pool, run_tasks
 
 
 def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=None, sidecar=None,
-             allow_missing=False, plots=True, log=print, rtol=1e-6, overrides: dict | None = None,
+             allow_missing=False, plots=True, log=print, rtol=REPLAY_RTOL, overrides: dict | None = None,
              n_full: int = N_FULL, workers: int | None = None, system: str | None = None) -> dict:
     """Run the diagnosis. Returns the report dict (also written to out_dir/diagnosis.json when out_dir is given).
 

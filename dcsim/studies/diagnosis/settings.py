@@ -24,6 +24,10 @@ N_FULL = 3  # candidates fitted fully after screening
 # each screening run's IDAS steps but costs every fitted candidate 1 + k runs again, about as much as it saves on the
 # rig's record, and it lost one record of the study set (fittings_175: line_losses not claimed)
 SCREEN_RTOL_FACTOR = 1.0
+# IDAS's relative tolerance of a replay, with its error test on the states only (replay.py says why). On the shipped
+# rig record (13 s, 10 ms) against an rtol 1e-8 run with the algebraics in the test: 8 600 IDAS steps and at most
+# 0.006 x the sensor noise off; rtol 1e-6 with the algebraics in the test took 16 300 steps for 0.06 x the noise
+REPLAY_RTOL = 1e-7
 LOWPASS_S = 0.3  # s, moving average of the residuals in the first stage of a multimodal fit
 MAX_DEFAULT_WORKERS = 2  # a diagnosis fits 2-3 candidates a round: more processes would mostly wait
 DEFAULT_MODEL = resources.shipped("models/diagnosis_rig.yaml")
