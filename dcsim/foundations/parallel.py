@@ -13,10 +13,12 @@ the others by the scheduler.
 from __future__ import annotations
 
 import contextlib
+import importlib
 import logging
 import os
 import pickle
 import sys
+import threading
 import uuid
 import warnings
 from pathlib import Path
@@ -190,6 +192,8 @@ class WorkerPool:
         self.key = uuid.uuid4().hex[:12]
         self._client = self._cluster = self._initargs = None
         self._local_ready = False
+        self._starting: threading.Thread | None = None
+        self._start_error: BaseException | None = None
 
     @property
     def local(self) -> bool:
@@ -202,8 +206,40 @@ class WorkerPool:
     def __exit__(self, *exc):
         self.close()
 
+    def start_soon(self, preload: Iterable[str] = ()):
+        """Start the workers in a background thread (and import the `preload` modules on each), so that their
+        start-up overlaps what this process computes before its first map; the initializer's arguments may still
+        be set (self.initargs) until then. Nothing to do for a pool in this process."""
+        if self.local or self._client is not None or self._starting is not None:
+            return
+
+        def run():
+            try:
+                client = self._connect()
+                for name in preload:
+                    client.run(importlib.import_module, name)
+            except BaseException as exc:  # noqa: BLE001 - raised where the pool is first used (start)
+                self._start_error = exc
+
+        self._starting = threading.Thread(target=run, name="dcsim-pool-start", daemon=True)
+        self._starting.start()
+
     def start(self):
         """Connect to the scheduler or start the LocalCluster (map does it when needed); returns the dask Client."""
+        if self._starting is not None:
+            self._starting.join()
+            self._starting = None
+            if self._start_error is not None:
+                error, self._start_error = self._start_error, None
+                raise error
+        if self._initargs is None and not self.local:
+            client = self._connect()
+            # the initializer's arguments travel once to each worker, not with every task
+            self._initargs = client.scatter([self.initargs], broadcast=True, hash=False)[0]
+        return self._client
+
+    def _connect(self):
+        """The dask Client: connected to the scheduler, or to a LocalCluster started here."""
         if self._client is None and not self.local:
             from distributed import Client, LocalCluster
 
@@ -217,8 +253,6 @@ class WorkerPool:
                                                  dashboard_address=f"{LOCALHOST}:0" if self.dashboard else None,
                                                  silence_logs=logging.CRITICAL)
                 self._client = Client(self._cluster)
-            # the initializer's arguments travel once to each worker, not with every task
-            self._initargs = self._client.scatter([self.initargs], broadcast=True, hash=False)[0]
         return self._client
 
     @property
@@ -269,9 +303,13 @@ class WorkerPool:
         return results
 
     def close(self):
+        if self._starting is not None:  # a background start still running: let it finish, then close what it made
+            self._starting.join()
+            self._starting = None
         if self._client is not None:
             self._client.close()
             self._client = None
         if self._cluster is not None:
             self._cluster.close()
             self._cluster = None
+        self._initargs = None

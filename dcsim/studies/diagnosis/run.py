@@ -77,7 +77,7 @@ from dcsim.studies.diagnosis.report import build_report, fmt_params, format_repo
 from dcsim.studies.diagnosis.settings import N_FULL, REPLAY_RTOL, SIG_MARGIN, DiagnosisError, diagnosis_workers
 from dcsim.studies.diagnosis.statistics import count, holdout_mask, regions, rms_table, where
 from dcsim.studies.diagnosis.uncertainty import parameter_uncertainty
-from dcsim.studies.diagnosis.workers import RecordFit, cached_here, open_pool, run_tasks
+from dcsim.studies.diagnosis.workers import RecordFit, bind_pool, cached_here, open_pool, run_tasks
 
 
 def diagnose(model_path, data_path, out_dir=None, max_effects: int = 1, effects=None, sidecar=None,
@@ -104,6 +104,14 @@ def _diagnose(model_path, data_path, out_dir, max_effects, effects, sidecar, all
         f"samples, {len(data.names)} measured signals: {', '.join(data.names)})")
     for w in data.warnings:
         log(f"  warning: {w}")
+    pool = open_pool(diagnosis_workers() if workers is None else workers)
+    with pool:
+        return _diagnose_record(pool, model_path, data, out_dir, max_effects, pool_ids, plots, log, rtol, overrides,
+                                n_full, wall0)
+
+
+def _diagnose_record(pool, model_path, data, out_dir, max_effects, pool_ids, plots, log, rtol, overrides, n_full,
+                     wall0) -> dict:
     ctx, base, E_nominal = _baseline(model_path, data, overrides, rtol)
     fit0 = ctx.fitted(base, base.theta, "base")
     res0 = base.solution(base.theta)
@@ -115,12 +123,12 @@ def _diagnose(model_path, data_path, out_dir, max_effects, effects, sidecar, all
     reg = regions(res0.sol, data, base.model)
     gap = where(fit0.E, data, reg)
     log("  " + gap_text(rms_before, gap))
-    pool = open_pool(ctx, diagnosis_workers() if workers is None else workers)
+    bind_pool(pool, ctx)
     stats = {"simulations": base.replay.runs, "sim_s": base.replay.wall, "steps": base.replay.steps,
              "jacobians": base.replay.jacobians, "jacobian_runs": base.replay.jacobian_runs, "candidates_screened": 0,
              "candidates_fitted": 0, "workers": pool.workers}
-    with pool:
-        search = _search(pool, ctx, base, fit0, reg, pool_ids, max_effects, n_full, N, stats, log)
+    search = _search(pool, ctx, base, fit0, reg, pool_ids, max_effects, n_full, N, stats, log)
+    pool.close()  # the final model's uncertainty and the files need no workers
     chosen, current, verdict, rounds, overturned = search
     claimed = verdict is not None and verdict.claimed
     final_prob = after_res = None

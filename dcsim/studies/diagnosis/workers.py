@@ -88,10 +88,19 @@ def use_in_process(record_fit: RecordFit):
     _WORKER = record_fit
 
 
-def open_pool(record_fit: RecordFit, workers: int) -> WorkerPool:
+def open_pool(workers: int) -> WorkerPool:
+    """The pool of a record's candidate tasks. Its worker processes start (and import this module) in the
+    background while the main process runs the baseline; bind_pool gives them the record."""
     if workers > 1:
-        return WorkerPool(workers, init_worker, record_fit.init_args())
-    return WorkerPool(1, use_in_process, (record_fit,))
+        pool = WorkerPool(workers, init_worker)
+        pool.start_soon(preload=(__name__,))
+        return pool
+    return WorkerPool(1, use_in_process)
+
+
+def bind_pool(pool: WorkerPool, record_fit: RecordFit) -> None:
+    """The record every task of the pool works on (before its first map)."""
+    pool.initargs = record_fit.init_args() if pool.initializer is init_worker else (record_fit,)
 
 
 def run_tasks(pool: WorkerPool, specs: list) -> list:

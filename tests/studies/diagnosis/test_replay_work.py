@@ -1,5 +1,6 @@
 """What makes a diagnosis cheaper must leave its numbers alone: a replay without the energy quadratures is the same
-trajectory to the bit, and the candidate tasks, handed out longest first, come back in the order they were asked."""
+trajectory to the bit, a replay's error test on the states only stays far inside the sensor noise of an exact run,
+and the candidate tasks, handed out longest first, come back in the order they were asked."""
 from __future__ import annotations
 
 import dataclasses
@@ -11,6 +12,7 @@ from dcsim.studies.diagnosis import DEFAULT_MODEL
 from dcsim.studies.diagnosis import workers as workers_module
 from dcsim.studies.diagnosis.fit import Problem
 from dcsim.studies.diagnosis.run import probe_data
+from dcsim.studies.diagnosis.settings import SENSOR_NOISE
 from dcsim.studies.diagnosis.workers import run_tasks, task_cost
 
 RECORD = resources.shipped("data/diagnosis/record.csv")
@@ -33,6 +35,23 @@ def test_a_replay_without_quadratures_is_the_same_trajectory():
     energies_full = [e for _pt, e in full.sol.energy_terms()]
     assert energies_full and all(np.isfinite(e[-1]) for e in energies_full)
     assert all(np.isnan(e[-1]) for e in energies_lean)  # no ledger rather than a wrong one
+
+
+def test_a_replay_stays_within_a_twentieth_of_the_noise_of_an_exact_run():
+    """A replay's error test covers the states only (replay.py says why): on the shipped record every measured
+    signal stays within 0.05 x its sensor noise of a run at rtol 1e-8 with the algebraics in the error test, and
+    it takes fewer IDAS steps than that run."""
+    data = probe_data(DEFAULT_MODEL, RECORD, None, False, None)
+    replay = Problem((), DEFAULT_MODEL, data).replay
+    assert replay.opts.algebraic_error_test is False
+    fast = replay.run()
+    replay.opts = dataclasses.replace(replay.opts, rtol=1e-8, algebraic_error_test=True)
+    exact = replay.run()
+    assert fast is not None and exact is not None
+    noise = np.array([SENSOR_NOISE[name] for name in replay.names])
+    worst = np.max(np.abs(fast.Y - exact.Y), axis=1) / noise
+    assert np.all(worst < 0.05), dict(zip(replay.names, worst.round(3)))
+    assert fast.sol.solver["steps"] < exact.sol.solver["steps"]
 
 
 class RecordingPool:
