@@ -17,10 +17,10 @@ cylinder:                      # defaults for every cylinder; bore, rod and stro
   friction_from: {value: ../data/friction_cylinder_100kN.yaml, source: "assumption: Eq. 4/5 fitted to a synthetic stand-in for the paper's Fig. 4 measurement (data file says how it was made; the form is Simscape's Cylinder Friction block), scaled with the seal circumference (same seal type); no public measured friction of a 100-200 mm mobile cylinder found (docs/references.md)"}
   friction_ref_bore: 80 mm     # bore of that cylinder; friction scaled with the seal circumference
   end_stops: smooth            # a real cylinder has end stops: a rod that reaches one is held there (an open-loop LS drive that overshoots its stroke), not refused
-  k_stop: {value: 1e9 N/m, source: "assumption: end cap, rod and pins in series, ~1e9 N/m for a 100-200 mm cylinder (steel, a stiffness k = E A / l of the rod alone is 1-3e9 N/m)"}
-  zeta_stop: {value: 2, source: "assumption: a cushioned end (the cushion spear throttles the last 20-40 mm): near inelastic, damping ratio 2 against m_stop"}
+  k_stop: {value: 1e9 N/m, source: "assumption: end cap, rod and pins in series, ~1e9 N/m for a 100-200 mm cylinder (steel, a stiffness k = E A / l of the rod alone is 0.5-1.7e9 N/m; references.md#cylinder-end-stops)"}
+  zeta_stop: {value: 2, source: "assumption: a cushioned end (the cushion spear throttles the last 20-40 mm): near inelastic, damping ratio 2 against m_stop (references.md#cylinder-end-stops)"}
   w_stop: {value: 0.1 mm, source: "numerics: the width over which a stop's force sets in (smoothing; 0.1 mm, below the 1 mm a rod position is read to)"}
-  m_stop: {value: 1000 kg, source: "assumption: the link mass reduced to a rod, order of magnitude of the excavator's reflected masses (0.3-5 t)"}
+  m_stop: {value: 1000 kg, source: "assumption: the link mass reduced to a rod, order of magnitude of the excavator's reflected masses (0.3-5 t; references.md#cylinder-end-stops)"}
 lines:                         # Eq. 9-10 for every hose between pump unit / valve block and a chamber (both systems)
   d: {value: 25 mm, source: "assumption: references.md#excavator-class, 3-8 m hoses of 20-32 mm bore on a boom"}
   l: {value: 5 m, range: [3 m, 8 m], source: "assumption: references.md#excavator-class, 3-8 m hoses on a boom"}
