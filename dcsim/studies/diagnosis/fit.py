@@ -13,7 +13,7 @@ from dcsim.foundations.units import UnitError, factor
 from dcsim.solve.search import golden_section
 from dcsim.studies.diagnosis.effects import EFFECTS, FitParam, apply_effects
 from dcsim.studies.diagnosis.replay import Replay
-from dcsim.studies.diagnosis.settings import LOWPASS_S, REPLAY_RTOL, DiagnosisError
+from dcsim.studies.diagnosis.settings import LOWPASS_S, REPLAY_ATOL, REPLAY_RTOL, DiagnosisError
 from dcsim.studies.diagnosis.statistics import chi2, count, profile_initial_states
 
 
@@ -36,7 +36,7 @@ class Problem:
             self.model.dae  # noqa: B018 (building it is the check)
         except ModelError as exc:
             raise DiagnosisError(f"{self.label}: the model does not build with this effect: {exc}") from None
-        self.replay = Replay(self.model, data, rtol=rtol, atol=rtol, t_pre=t_pre)
+        self.replay = Replay(self.model, data, rtol=rtol, atol=max(rtol, REPLAY_ATOL), t_pre=t_pre)
         for s in self.slots:
             for k in s.keys:
                 if k not in self.replay.base_params:

@@ -13,7 +13,7 @@ from dcsim.cycles.cycle import Cycle
 from dcsim.cycles.signals import Samples
 from dcsim.io.measured import MeasuredData
 from dcsim.solve.simulate import SimulationError
-from dcsim.studies.diagnosis.settings import REPLAY_RTOL, DiagnosisError
+from dcsim.studies.diagnosis.settings import REPLAY_ATOL, REPLAY_RTOL, DiagnosisError
 
 
 @dataclass
@@ -26,7 +26,7 @@ class ReplayResult:
 class Replay:
     """Simulates one model on a measured record: inputs replayed, initial states from the record."""
 
-    def __init__(self, model: Model, data: MeasuredData, rtol=REPLAY_RTOL, atol=1e-6, t_pre=0.5):
+    def __init__(self, model: Model, data: MeasuredData, rtol=REPLAY_RTOL, atol=REPLAY_ATOL, t_pre=0.5):
         self.model, self.data = model, data
         dae = model.dae
         self.dae = dae

@@ -28,6 +28,10 @@ SCREEN_RTOL_FACTOR = 1.0
 # rig record (13 s, 10 ms) against an rtol 1e-8 run with the algebraics in the test: 8 600 IDAS steps and at most
 # 0.006 x the sensor noise off; rtol 1e-6 with the algebraics in the test took 16 300 steps for 0.06 x the noise
 REPLAY_RTOL = 1e-7
+# and its absolute tolerance on the scaled variables (atol x each variable's nominal: 1e-6 x 100 bar = 10 Pa, 1e-6 x
+# 0.1 m = 0.1 um, far below any sensor's noise); a looser rtol loosens it with it. At 1e-7 instead the same
+# replay takes 12 800 steps for a worst deviation of 0.003 instead of 0.006 x the noise
+REPLAY_ATOL = 1e-6
 LOWPASS_S = 0.3  # s, moving average of the residuals in the first stage of a multimodal fit
 MAX_DEFAULT_WORKERS = 2  # a diagnosis fits 2-3 candidates a round: more processes would mostly wait
 DEFAULT_MODEL = resources.shipped("models/diagnosis_rig.yaml")

@@ -50,7 +50,8 @@ class RecordFit:
 
     def problem(self, effects, values, rtol: float | None = None) -> Problem:
         """The candidate `effects` started from `values`, integrated at rtol (default the record's)."""
-        key = self.problem_key(effects, values, self.rtol if rtol is None else rtol)
+        rtol = self.rtol if rtol is None else rtol  # resolved here: the key and the replay's tolerance are one
+        key = self.problem_key(effects, values, rtol)
         if key not in self.problems:
             if len(self.problems) > MAX_CACHED_PROBLEMS:
                 self.problems.clear()

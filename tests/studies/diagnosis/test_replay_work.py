@@ -54,6 +54,21 @@ def test_a_replay_stays_within_a_twentieth_of_the_noise_of_an_exact_run():
     assert fast.sol.solver["steps"] < exact.sol.solver["steps"]
 
 
+def test_every_candidate_replays_at_the_records_tolerance_whoever_builds_it_first():
+    """A candidate's Problem is cached by (effects, start values, rtol); a fit asks for the record's rtol by
+    default (None) and a screening by value. Both must integrate at the record's tolerance: when the default
+    reached the replay unresolved, a Problem built first by a fit ran at the model file's own rtol, so the same
+    candidate integrated differently on one process and on two workers."""
+    data = probe_data(DEFAULT_MODEL, RECORD, None, False, None)
+    ctx = workers_module.RecordFit(DEFAULT_MODEL, data, None, 3e-7, np.arange(10), np.arange(10, 20))
+    by_default = ctx.problem(("pump_leakage",), None)
+    assert ctx.problem(("pump_leakage",), None, 3e-7) is by_default
+    assert by_default.replay.opts.rtol == 3e-7
+    assert by_default.replay.opts.atol == 1e-6  # settings.REPLAY_ATOL, not loosened by a tight rtol
+    loose = ctx.problem(("pump_leakage",), None, 1e-5)
+    assert loose is not by_default and loose.replay.opts.rtol == loose.replay.opts.atol == 1e-5
+
+
 class RecordingPool:
     """A pool that runs the tasks here, in the order it is given them, and remembers that order."""
 
