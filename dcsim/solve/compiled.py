@@ -15,10 +15,20 @@ on): a structure whose code is not in the cache yet runs interpreted, and a back
 at low priority, one at a time per cache) compiles the same code into the cache for the runs after it. Compiling the
 excavator's two systems took 100 s of the first `dcsim compare`; its interpreted run takes a few seconds. Where
 many runs follow (sweeps, sizing, diagnosis) compiling first still pays, so that stays the default.
+
+A warm run need not generate the code either: each compiled function is also saved whole (CasADi's serialization,
+`<key>.casadi` in the cache, linking to its library kept in lib/<key>-*/), keyed by a fingerprint its caller
+computes from what determines the function (the serialized expressions, the options, the time grid) with the
+CasADi version, the compiler and the flags. A later build with the same fingerprint loads that file (about a
+third of the cost of generating the C code again to find its key, and no compiler front end started); any other
+fingerprint, or a file or library that does not load, goes the way above. The library is only ever read where it
+is kept ('link', not 'embed': an embedded library is written out again by each process that loads it, into one
+path, which parallel workers would overwrite under each other).
 """
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
 import shlex
 import shutil
@@ -66,16 +76,18 @@ def enabled(requested: bool = True) -> bool:
     return True
 
 
-def jit_options() -> dict:
-    """Options for cs.integrator / cs.Function that compile through the cache."""
+def jit_options(tmp: str | None = None) -> dict:
+    """Options for cs.integrator / cs.Function that compile through the cache, building in `tmp` (default: a new
+    temporary folder)."""
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     # the process id goes to cc_cache.py as its log tag: this process's compiles, not others'
     # -S: the front uses the standard library only, and a venv's site start-up doubles its ~40 ms per call
     front = " ".join(shlex.quote(str(a)) for a in (sys.executable, "-S", Path(__file__).with_name("cc_cache.py"),
                                                     folder, cs.__version__, compiler(), os.getpid()))
-    tmp = tempfile_folder()
+    tmp = tmp or tempfile_folder()
     return {"jit": True, "compiler": "shell", "jit_name": "dcsim_jit", "jit_temp_suffix": False,
+            "jit_serialize": "link",  # a saved function loads its library where it was built (library_folder)
             "jit_cleanup": False,  # the folder goes as a whole (remove_folder), the loaded library stays mapped
             "jit_options": {"compiler": front, "linker": front, "flags": FLAGS, "directory": tmp + os.sep,
                             "cleanup": False}}
@@ -111,9 +123,24 @@ def building_in(options: dict):
         os.chdir(here)
 
 
-def remove_folder(options: dict):
-    """After the library is loaded: its temporary folder is no longer needed (an unlinked library stays mapped)."""
-    shutil.rmtree(options["jit_options"]["directory"], ignore_errors=True)
+def remove_folder(options: dict, keep_library: bool = False):
+    """After the library is loaded: its temporary folder is no longer needed (an unlinked library stays mapped).
+    keep_library: the library stays (a saved function links to it), the generated code and the object go."""
+    folder = options["jit_options"]["directory"]
+    if not keep_library:
+        shutil.rmtree(folder, ignore_errors=True)
+        return
+    for item in Path(folder).iterdir():
+        if item.suffix != ".so":
+            with contextlib.suppress(OSError):
+                item.unlink()
+
+
+def library_folder(saved: Path) -> str:
+    """A new folder to build a function to be saved as `saved` in: its library stays there (lib/<key>-*)."""
+    root = cache_dir() / "lib"
+    root.mkdir(parents=True, exist_ok=True)
+    return tempfile.mkdtemp(prefix=f"{saved.stem}-", dir=root)
 
 
 def log_position() -> int:
@@ -135,33 +162,82 @@ def log_since(position: int, with_keys: bool = False) -> list[tuple]:
             if len(r) == 5 and r[4] == tag]
 
 
-def build(make, key, what: str, name: str) -> tuple:
+def saved_path(fingerprint: bytes) -> Path:
+    """Where the whole compiled function of this fingerprint is saved: the key covers the fingerprint (what the
+    caller's make() builds from), the CasADi version, the compiler and the flags, as cc_cache.py's key does."""
+    digest = hashlib.sha256(f"{cs.__version__}\0{compiler()}\0{' '.join(FLAGS)}\0link\0".encode())
+    digest.update(fingerprint)
+    return cache_dir() / f"{digest.hexdigest()[:32]}.casadi"
+
+
+def load_saved(path: Path) -> cs.Function | None:
+    """The saved function, logged 'hit load' like a compiler call of this process; None if absent or unreadable."""
+    if not path.exists():
+        return None
+    t0 = time.perf_counter()
+    try:
+        F = cs.Function.load(str(path))
+    except RuntimeError:  # cut short, its library gone, another build of CasADi: built (and saved) again
+        return None
+    _log("hit", "load", path.stem, time.perf_counter() - t0)
+    return F
+
+
+def save(F: cs.Function, path: Path) -> bool:
+    """Save F atomically (it links to its library, which stays in its build folder); whether it was saved. A
+    failure costs the next run the code generation, nothing else."""
+    tmp = path.with_name(f"{path.stem}.{os.getpid()}.part")
+    try:
+        F.save(str(tmp))
+        os.replace(tmp, path)
+        return True
+    except (OSError, RuntimeError):
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        return False
+
+
+def _log(status: str, step: str, key: str, seconds: float) -> None:
+    """One row of the cache's log in cc_cache.py's format, tagged with this process's id."""
+    with contextlib.suppress(OSError), open(cache_dir() / "log", "a") as fh:
+        fh.write(f"{status} {step} {key} {seconds:.3f} {os.getpid()}\n")
+
+
+def build(make, key, what: str, name: str, fingerprint: bytes | None = None) -> tuple:
     """(make(jit options), compile seconds) built inside a temporary folder with the C compiler going through the
-    cache; compile seconds are 0 on a cache hit. (None, 0) where it runs interpreted instead: compiling failed (one
-    line says so), or the code is not cached yet and compile_in_background() is on (a background process compiles
-    it; one line says so). A stop (Ctrl-C) that ended the compiler ends the build as Interrupted."""
+    cache; compile seconds are 0 on a cache hit. With a `fingerprint` (bytes that determine what make() builds), a
+    function saved under it is loaded instead, and a built one is saved. (None, 0) where it runs interpreted
+    instead: compiling failed (one line says so), or the code is not cached yet and compile_in_background() is on
+    (a background process compiles it; one line says so). A stop (Ctrl-C) that ended the compiler ends the build
+    as Interrupted."""
     from dcsim.foundations import interrupts
 
+    saved = saved_path(fingerprint) if fingerprint is not None else None
+    F = load_saved(saved) if saved is not None else None
+    if F is not None:
+        return F, 0.0
     position = log_position()
     t0 = time.perf_counter()
-    jit = jit_options()
+    jit = jit_options(library_folder(saved) if saved is not None else None)
     background = _background[0]
+    stored = False
     try:
         with building_in(jit), _environment({HIT_ONLY_ENV: "1"} if background else {}):
             F = make(jit)
+            stored = saved is not None and save(F, saved)
     except RuntimeError as exc:
         rows = log_since(position, with_keys=True)
         if interrupts.requested() or any(r[0] == "interrupted" for r in rows):
             raise interrupts.Interrupted(interrupts.requested() or signal.SIGINT) from None
         absent = [r[3] for r in rows if r[0] == "absent"]
         if background and absent:
-            compile_later(make, key, what, name, absent[0])
+            compile_later(make, key, what, name, absent[0], saved)
         else:
             announce("compile-failed", f"dcsim: compiling {what} failed ({str(exc).strip()[:200]}); running them "
                                        f"interpreted")
         return None, 0.0
     finally:
-        remove_folder(jit)
+        remove_folder(jit, keep_library=stored)
     compile_s = sum(s for status, _, s in log_since(position) if status == "miss")
     if compile_s > 0:
         announce(key, f"dcsim: compiled {what} of {name} in {time.perf_counter() - t0:.1f} s (once: cached in "
@@ -198,7 +274,7 @@ def compiling_pid(code_key: str) -> int | None:
         return None
 
 
-def compile_later(make, key, what: str, name: str, code_key: str) -> None:
+def compile_later(make, key, what: str, name: str, code_key: str, saved: Path | None = None) -> None:
     """make(jit options) in a background process (a double fork: nobody waits for it), at low priority and one
     at a time per cache (a lock file), so that the next run finds the code compiled. This process goes on
     interpreted at once. A Ctrl-C in the terminal stops the compile with the run (the same process group); the
@@ -213,7 +289,7 @@ def compile_later(make, key, what: str, name: str, code_key: str) -> None:
                 os.close(read)
                 grandchild = os.fork()
                 if grandchild == 0:
-                    _compile_here(make, code_key, write)
+                    _compile_here(make, code_key, write, saved)
                 os.write(write, str(grandchild).encode())
             finally:
                 os._exit(0)
@@ -231,8 +307,9 @@ def compile_later(make, key, what: str, name: str, code_key: str) -> None:
                                      f"in {cache_dir()})")
 
 
-def _compile_here(make, code_key: str, report_fd: int):
-    """In the background process: compile, store in the cache, exit (never back into the caller's code)."""
+def _compile_here(make, code_key: str, report_fd: int, saved: Path | None = None):
+    """In the background process: compile, store in the cache (the whole function too, under `saved`), exit
+    (never back into the caller's code)."""
     code = 1
     try:
         signal.signal(signal.SIGINT, signal.SIG_DFL)
@@ -253,12 +330,14 @@ def _compile_here(make, code_key: str, report_fd: int):
             with open(cache_dir() / "compile.lock", "w") as lock:
                 fcntl.flock(lock, fcntl.LOCK_EX)  # one background compile at a time: the run keeps a core
                 os.environ.pop(HIT_ONLY_ENV, None)
-                jit = jit_options()
+                jit = jit_options(library_folder(saved) if saved is not None else None)
+                stored = False
                 try:
                     with building_in(jit):
-                        make(jit)
+                        F = make(jit)
+                        stored = saved is not None and save(F, saved)
                 finally:
-                    remove_folder(jit)
+                    remove_folder(jit, keep_library=stored)
             code = 0
         finally:
             marker.unlink(missing_ok=True)

@@ -90,7 +90,8 @@ class SmoothIntegrators:
         F = None
         if compiled.enabled(opts.compile):
             F = self._jit_build(lambda jit: cs.integrator("F", "idas", problem, 0.0, grid, {**o, **jit}),
-                               ("compiled", self.dae.name, nb), "the DAE functions")
+                                ("compiled", self.dae.name, nb), "the DAE functions",
+                                integrator_fingerprint(problem, grid, o))
         if F is None:
             self._interpreted.add(key)
             F = cs.integrator("F", "idas", problem, 0.0, grid, o)
@@ -106,12 +107,12 @@ class SmoothIntegrators:
             args = f.sx_in()
             self._out = self._jit_build(
                 lambda jit: cs.Function("out_c", args, f.call(args), f.name_in(), f.name_out(), jit),
-                ("compiled-out", self.dae.name), "the output map") or f
+                ("compiled-out", self.dae.name), "the output map", b"out_c\0" + f.serialize().encode()) or f
         return self._out
 
-    def _jit_build(self, make, key, what: str) -> cs.Function | None:
+    def _jit_build(self, make, key, what: str, fingerprint: bytes) -> cs.Function | None:
         """make(jit options) compiled through the cache (compiled.build); None where it runs interpreted."""
-        F, compile_s = compiled.build(make, key, what, self.dae.name)
+        F, compile_s = compiled.build(make, key, what, self.dae.name, fingerprint)
         self._compile_s += compile_s
         return F
 
@@ -130,6 +131,16 @@ class SmoothIntegrators:
         ode, alg, quad = self.dae.dae_fun(s["t"], s["xs"], s["zs"], u2, s["p"])
         return {"t": s["t"], "x": s["xs"], "z": s["zs"], "p": cs.vertcat(s["p"], t0, h, c), "ode": ode, "alg": alg,
                 "quad": quad}
+
+
+def integrator_fingerprint(problem: dict, grid: np.ndarray, options: dict) -> bytes:
+    """What determines the integrator cs.integrator("F", "idas", problem, 0.0, grid, options) builds: its
+    expressions serialized, the grid's bits and the options (compiled.build saves and finds the whole function by
+    it, before any C code is generated)."""
+    f = cs.Function("dae", [problem[k] for k in ("t", "x", "z", "p")], [problem[k] for k in ("ode", "alg", "quad")],
+                    ["t", "x", "z", "p"], ["ode", "alg", "quad"])
+    return b"\0".join([b"F idas 0.0", f.serialize().encode(), np.asarray(grid, dtype=float).tobytes(),
+                        repr(sorted(options.items())).encode()])
 
 
 def output_map(f: cs.Function, n: int) -> cs.Function:

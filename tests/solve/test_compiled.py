@@ -1,5 +1,9 @@
 """Compiled DAE functions through the on-disk cache (dcsim/solve/compiled.py, cc_cache.py): a second build of the
 same structure hits the cache (counted in its log, not timed), and the compiled and interpreted runs agree."""
+import os
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +13,13 @@ from dcsim.api import load_model
 from dcsim.solve import compiled
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def only_libraries_left(cache: Path) -> bool:
+    """No build folder left but the saved functions' (lib/<key>-*/), and those hold their library only."""
+    tmp = list((cache / "tmp").iterdir()) if (cache / "tmp").exists() else []
+    kept = [p for p in (cache / "lib").glob("*/*")] if (cache / "lib").exists() else []
+    return not tmp and all(p.suffix == ".so" for p in kept)
 
 
 @pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
@@ -27,11 +38,12 @@ def test_cache_hit_on_second_build_and_same_result_as_interpreted(tmp_path, monk
     misses = sum(1 for w in log if w == "miss")
     again = load_model(model).simulate(t_end=0.5)  # a new model and simulator, same structure
     assert list(work.iterdir()) == []
-    assert list((tmp_path / "cache" / "tmp").iterdir()) == []  # each build's temporary folder is gone too
+    assert only_libraries_left(tmp_path / "cache")  # each build's generated code and object are gone too
     monkeypatch.chdir(ROOT)
     rows = [line.split() for line in (tmp_path / "cache" / "log").read_text().splitlines()]
     assert sum(r[0] == "miss" for r in rows) == misses  # nothing compiled again
-    assert sum(r[0] == "hit" for r in rows) >= 2  # the object and the library came from the cache
+    # the integrator and the output map loaded whole (compiled.save), no C code generated for a compiler call
+    assert [r[:2] for r in rows[len(log) // 5:]] == [["hit", "load"]] * 2  # (5 words a row)
     assert again.solver["compile_s"] == 0 and again.solver["compiled"]
     plain = load_model("models/test_rig_dc.yaml").simulate(t_end=0.5, compile=False)
     assert not plain.solver["compiled"]
@@ -48,6 +60,63 @@ def test_cache_hit_on_second_build_and_same_result_as_interpreted(tmp_path, monk
     reference = np.array(dae.out_fun.map(n)(again.t, X, Z, U, np.tile(p[:, None], (1, n))))
     assert np.allclose(again.Y, reference, rtol=1e-12, atol=1e-12 * np.abs(reference).max())
     assert again.solver["steps"] == plain.solver["steps"]
+
+
+@pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
+def test_a_saved_function_is_found_by_its_fingerprint_and_only_by_it(tmp_path, monkeypatch):
+    import casadi as cs
+
+    monkeypatch.setattr(compiled, "_background", [False])
+    monkeypatch.setenv("DCSIM_CACHE_DIR", str(tmp_path / "cache"))
+    x = cs.SX.sym("x", 3)
+    made = []
+
+    def make(jit, power=3):
+        made.append(power)
+        return cs.Function("g", [x], [cs.sin(x) * x ** power], jit)
+
+    F, _ = compiled.build(make, "k", "a test function", "test", b"g power 3")
+    G, compile_s = compiled.build(make, "k", "a test function", "test", b"g power 3")
+    assert made == [3] and compile_s == 0  # the second came from its saved file: make() never ran
+    H, _ = compiled.build(lambda jit: make(jit, 2), "k", "a test function", "test", b"g power 2")
+    assert made == [3, 2]  # another fingerprint: built, not the saved one
+    v = np.array([0.3, -1.2, 2.5])
+    assert np.array_equal(np.array(G(v)), np.array(F(v)))  # the same compiled code
+    assert np.allclose(np.array(G(v)).ravel(), np.sin(v) * v ** 3, rtol=1e-14)
+    assert np.allclose(np.array(H(v)).ravel(), np.sin(v) * v ** 2, rtol=1e-14)
+    saved = compiled.saved_path(b"g power 3")
+    assert saved.exists() and only_libraries_left(tmp_path / "cache")
+    assert [p.suffix for p in (tmp_path / "cache" / "lib").glob(f"{saved.stem}-*/*")] == [".so"]
+    saved.write_bytes(b"cut short")  # a damaged file is built again (and saved over), never an error
+    K, _ = compiled.build(make, "k", "a test function", "test", b"g power 3")
+    assert made == [3, 2, 3] and np.array_equal(np.array(K(v)), np.array(F(v)))
+    for folder in (tmp_path / "cache" / "lib").glob(f"{saved.stem}-*"):  # the library gone: built again too
+        shutil.rmtree(folder)
+    # (in a new process: this one still has the library mapped under its name, and dlopen reuses it)
+    script = ("import casadi as cs, numpy as np\nfrom dcsim.solve import compiled\nx = cs.SX.sym('x', 3)\n"
+              "made = []\nF, _ = compiled.build(lambda jit: made.append(1) or cs.Function('g', [x], "
+              "[cs.sin(x) * x ** 3], jit), 'k', 'a test function', 'test', b'g power 3')\n"
+              "print(len(made), float(F(np.array([0.3, -1.2, 2.5]))[2]))")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)}).stdout.split()
+    assert out[0] == "1" and np.isclose(float(out[1]), np.sin(2.5) * 2.5 ** 3, rtol=1e-14, atol=0)
+
+
+def test_the_integrator_fingerprint_follows_the_equations_grid_and_options():
+    """Two builds of one model give the same fingerprint (a warm run finds its saved integrator); another model,
+    another input bucket, grid or option gives another (never a stale integrator)."""
+    from dcsim.solve.smooth import integrator_fingerprint
+
+    def problem(name, nb=64):
+        return load_model(ROOT / "models" / name).simulator._smooth.problem(nb)
+
+    grid, opts = 0.01 * np.arange(1, 11), {"abstol": 1e-6, "reltol": 1e-6}
+    one = integrator_fingerprint(problem("test_rig_dc.yaml"), grid, opts)
+    assert integrator_fingerprint(problem("test_rig_dc.yaml"), grid, dict(opts)) == one
+    assert integrator_fingerprint(problem("test_rig_4q.yaml"), grid, opts) != one
+    assert integrator_fingerprint(problem("test_rig_dc.yaml", nb=128), grid, opts) != one
+    assert integrator_fingerprint(problem("test_rig_dc.yaml"), 2 * grid, opts) != one
+    assert integrator_fingerprint(problem("test_rig_dc.yaml"), grid, {**opts, "reltol": 1e-7}) != one
 
 
 def test_no_compile_without_compiler_says_so_once(monkeypatch, recwarn):
