@@ -1,15 +1,16 @@
 """Benchmark (figures, not pass/fail): the first `dcsim compare` on a new machine and the warm one after it.
 
     python scripts/bench_first_run.py                 # cold (an empty compile cache), then warm, then --no-compile
-    python scripts/bench_first_run.py --plots         # also the plots' share of a warm compare, in this process
+    python scripts/bench_first_run.py --plots         # also a warm compare's CPU by part (plots' share), in process
     python scripts/bench_first_run.py --interrupt     # also how long a Ctrl-C takes to stop compare, by phase
 
 "A new machine" is an empty compile cache (a temporary DCSIM_CACHE_DIR); each run is a fresh `dcsim compare`
 process (start-up included) writing into a temporary folder. Per run it prints wall seconds, CPU seconds (the
 command and every process it waited for: the LS writer, compilers called in the foreground), the compiler calls
-of the cache's log (compiled, loaded from the cache, left to a background compile) with the compiler's own
-seconds, and the IDAS steps of each system. Before the warm run it waits for the background compiles the cold
-run started (their compiler seconds are printed too: they are CPU the cold run did not wait for).
+of the cache's log (compiled, loaded from the cache, left to a background compile; 'hit_load': a compiled
+function loaded whole, no code generated) with the compiler's own seconds, and the IDAS steps of each system.
+Before the warm run it waits for the background compiles the cold run started (their compiler seconds are printed
+too: they are CPU the cold run did not wait for). --plots adds a warm comparison's CPU by part, in this process.
 On a shared machine read CPU seconds and counts, not wall seconds. Targets (issue 26): cold < 30 s wall and warm
 < 3 s wall on a quiet 2-core machine.
 """
@@ -83,41 +84,80 @@ def compare(cache: Path, out: Path, *extra) -> dict:
             "said": [line for line in r.stderr.splitlines() if "dcsim:" in line]}
 
 
-def plots_share(cache: Path) -> dict:
-    """CPU seconds of a warm comparison's parts, in this process: both systems run (periodic start included),
-    then each system's result files (summary, timeseries.csv, the five standard plots) and Fig. 7."""
+class PartTimer:
+    """CPU seconds (process time) per part, exclusive: a wrapped call's time excludes the wrapped calls inside it,
+    so that the parts add up to the whole."""
+
+    def __init__(self):
+        self.cpu: dict[str, float] = {}
+        self.calls: dict[str, int] = {}
+        self._stack: list[list] = []
+
+    def wrap(self, owner, name: str, label: str):
+        inner = getattr(owner, name)
+
+        def timed(*args, **kw):
+            frame = [label, time.process_time(), 0.0]  # label, start, time in wrapped callees
+            self._stack.append(frame)
+            try:
+                return inner(*args, **kw)
+            finally:
+                self._stack.pop()
+                spent = time.process_time() - frame[1]
+                self.cpu[label] = self.cpu.get(label, 0.0) + spent - frame[2]
+                self.calls[label] = self.calls.get(label, 0) + 1
+                if self._stack:
+                    self._stack[-1][2] += spent
+
+        setattr(owner, name, timed)
+
+
+PLOT_PARTS = ("plots: five per system", "plots: fig7")
+
+
+def warm_parts(cache: Path) -> dict:
+    """CPU seconds of a warm comparison's parts, in this process (the files written here, not in forked children,
+    so that their CPU is counted): imports, the model build, each solver phase, the files and the plots."""
     os.environ["DCSIM_CACHE_DIR"] = str(cache)
     os.environ["MPLBACKEND"] = "Agg"
     sys.path.insert(0, str(ROOT))
-    from dcsim.api import Model
-    from dcsim.io.results import write_run
-    from dcsim.plots.fig7 import fig7
-    from dcsim.simulation import Simulation
-    from dcsim.studies.compare.fuel import fuel_figures
-    from dcsim.studies.compare.periodic import periodic_run
+    c0 = time.process_time()
+    import dcsim.plots.fig7 as fig7_module
+    import dcsim.plots.standard as standard
+    import dcsim.studies.compare.run as run
+    from dcsim.solve import compiled, simulate
+    from dcsim.studies.compare import background
 
-    out = Path(tempfile.mkdtemp(prefix="dcsim_bench_plots_"))
-    cpu: dict = {}
-    sols = {}
-    for kind in ("ls", "dc"):
-        c = time.process_time()
-        sim = Simulation(Model.load(ROOT / "models/excavator.yaml", system=kind), None, ROOT / "cycles/lift_7m.yaml")
-        sols[kind], _ = periodic_run(sim)
-        cpu[f"{kind}_load_and_run"] = time.process_time() - c
-        c = time.process_time()
-        write_run(sols[kind], out / kind, "", "", plots=False)
-        cpu[f"{kind}_summary_and_csv"] = time.process_time() - c
-        c = time.process_time()
-        write_run(sols[kind], out / kind, "", "")
-        cpu[f"{kind}_files_with_plots"] = time.process_time() - c
-    c = time.process_time()
-    fig7(sols["ls"], fuel_figures(sols["ls"]), fuel_figures(sols["dc"]), out / "fig7.png")
-    cpu["fig7"] = time.process_time() - c
-    plots = sum(cpu[f"{k}_files_with_plots"] - cpu[f"{k}_summary_and_csv"] for k in ("ls", "dc")) + cpu["fig7"]
-    total = sum(v for k, v in cpu.items() if not k.endswith("files_with_plots")) + plots
-    return {"cpu_s": {k: round(v, 3) for k, v in cpu.items()}, "plots_cpu_s": round(plots, 3),
-            "plots_share_of_cpu": round(plots / total, 3),
-            "output_points": {k: len(s.t) for k, s in sols.items()}}
+    imports = time.process_time() - c0
+    background.can_fork = lambda: False  # every file written in this process
+    timer = PartTimer()
+    for owner, name, label in (
+            (run, "comparison_simulations", "model build: YAML, components, DAE (both systems)"),
+            (run, "periodic_run", "run bookkeeping (periodic start, Solution)"),
+            (simulate.Simulator, "initial_state", "start: steady state and consistent algebraics"),
+            (compiled, "build", "compiled functions: load (or build)"),
+            (simulate, "integrate", "integration (IDAS)"),
+            (simulate.Simulator, "consistent_outputs", "output polish (algebraics on g = 0)"),
+            (simulate, "evaluate_map", "outputs (compiled output map)"),
+            (background, "write_run", "files: summary, parameters, timeseries.csv"),
+            (standard, "standard_plots", PLOT_PARTS[0]),
+            (fig7_module, "fig7", PLOT_PARTS[1])):
+        timer.wrap(owner, name, label)
+    out = Path(tempfile.mkdtemp(prefix="dcsim_bench_parts_"))
+    position = log_size(cache)
+    c0 = time.process_time()
+    result = run.run_comparison(ROOT / "models/excavator.yaml", ROOT / "cycles/lift_7m.yaml", out)
+    whole = time.process_time() - c0
+    cpu = {"imports": imports, **timer.cpu}
+    cpu["comparison figures (Eq. 14/15, ledger, loss split)"] = whole - sum(timer.cpu.values())
+    total = sum(cpu.values())
+    plots = sum(cpu.get(k, 0.0) for k in PLOT_PARTS)
+    rows = [r for r in log_rows(cache, position) if r[4] == str(os.getpid())]
+    return {"cpu_s": {k: round(v, 3) for k, v in sorted(cpu.items(), key=lambda kv: -kv[1])},
+            "calls": timer.calls, "total_cpu_s": round(total, 3), "plots_cpu_s": round(plots, 3),
+            "plots_share_of_cpu": round(plots / total, 3), "compiler": compiler_calls(rows),
+            "V_S_ml": {"LS": round(result["V_S_LS_ml"], 2), "DC": round(result["V_S_DC_ml"], 2)},
+            "output_points": {k: len(sol.t) for k, sol in result["_sols"].items()}}
 
 
 def interrupt_latency(cache: Path, delays=(1.0, 3.0, 6.0, 10.0, 15.0, 25.0), *extra) -> list[dict]:
@@ -144,7 +184,7 @@ def interrupt_latency(cache: Path, delays=(1.0, 3.0, 6.0, 10.0, 15.0, 25.0), *ex
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cache", help="compile cache folder to start from (default: a new empty one)")
-    ap.add_argument("--plots", action="store_true", help="also the plots' share of a warm compare")
+    ap.add_argument("--plots", action="store_true", help="also a warm compare's CPU by part and the plots' share")
     ap.add_argument("--interrupt", action="store_true", help="also the stop latency after Ctrl-C, by phase")
     ap.add_argument("--no-runs", action="store_true", help="with --cache: skip the cold and warm runs (only "
                     "--plots / --interrupt)")
@@ -166,7 +206,7 @@ def main(argv=None) -> int:
         stage("warm_again", compare(cache, work / "warm2"))
         stage("no_compile", compare(cache, work / "nc", "--no-compile"))
     if args.plots:
-        stage("plots", plots_share(cache))
+        stage("plots", warm_parts(cache))
     if args.interrupt:
         stage("interrupt_no_compile", interrupt_latency(cache, (1.0, 3.0, 6.0, 10.0, 15.0, 25.0), "--no-compile"))
         stage("interrupt_compiled", interrupt_latency(cache, (3.0, 10.0, 20.0, 30.0)))
