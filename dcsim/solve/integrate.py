@@ -132,14 +132,17 @@ def integrate(integrators: Integrators, grid, u_pl, spline, p, opts, xs, zs, n_q
             else:
                 rec.Z[-1] = integrators.consistent_z(rec.X[-1], rec.Z[-1], np.concatenate([p_chunk, spline.params]),
                                                      spline.nb)
+        # built (or loaded) before IDAS's output is captured: what the build says (compiled, not compiled yet and
+        # compiling in the background) is a note for the user, not a line in the log
+        if spline is None:
+            F = integrators.integrator(dt, n, opts)
+        else:
+            F = integrators.smooth.integrator(dt, n, spline.nb, opts)
         with solver_output_to_log("IDAS"):
+            cpu = _time.process_time()
             if spline is None:
-                F = integrators.integrator(dt, n, opts)
-                cpu = _time.process_time()
                 res = F(x0=rec.X[-1], z0=rec.Z[-1], p=p_chunk, u=u_pl[:, k:k + n])
             else:
-                F = integrators.smooth.integrator(dt, n, spline.nb, opts)
-                cpu = _time.process_time()
                 res = F(x0=rec.X[-1], z0=rec.Z[-1], p=np.concatenate([p_chunk, spline.params]))
         rec.counts["cpu_s"] += _time.process_time() - cpu
         stats = F.stats()

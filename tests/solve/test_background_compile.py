@@ -50,3 +50,25 @@ def test_a_cold_run_goes_interpreted_while_the_cache_is_filled_for_the_next(tmp_
     for name in first.dae.x_names:
         scale = max(abs(first[name]).max(), 1e-30)
         assert abs(again[name] - first[name]).max() <= 1e-7 * scale
+
+
+@pytest.mark.skipif(compiled.compiler() is None or not hasattr(os, "fork"), reason="needs a C compiler and fork")
+def test_the_command_line_says_that_a_first_run_goes_interpreted(tmp_path, monkeypatch, capsys):
+    """The note is printed, not swallowed with IDAS's own output into the log (the integrator is built before
+    that output is captured)."""
+    from dcsim.cli import main
+
+    cache = tmp_path / "cache"
+    monkeypatch.setattr(compiled, "ALLOWED", True)
+    monkeypatch.setenv("DCSIM_CACHE_DIR", str(cache))
+    monkeypatch.setattr(compiled, "_announced", set())
+    monkeypatch.setattr(compiled, "_background", [False])  # `dcsim run` turns it on; restored after the test
+    cycle = tmp_path / "short.yaml"
+    cycle.write_text((ROOT / "cycles/test_rig_sine.yaml").read_text().replace("duration: 10 s", "duration: 0.5 s"))
+    assert main(["run", str(ROOT / "models/test_rig_dc.yaml"), "--cycle", str(cycle), "--out",
+                 str(tmp_path / "out"), "--quiet"]) == 0
+    said = [line for line in capsys.readouterr().err.splitlines() if "not compiled yet" in line]
+    assert len(said) == 1 and said[0].startswith("note: dcsim: test_rig_dc: not compiled yet") and str(cache) in said[0]
+    end = time.monotonic() + 600  # the background compile ends by itself; wait, so that tmp_path can go
+    while (cache / "pending").exists() and any((cache / "pending").iterdir()) and time.monotonic() < end:
+        time.sleep(0.2)
