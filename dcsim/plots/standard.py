@@ -9,6 +9,7 @@ are drawn in one plot under their dotted names, repeats named together ('cyl.A.Q
 """
 from __future__ import annotations
 
+import contextlib
 from pathlib import Path
 
 from dcsim.plots import finish, fixed_layout, sparse_ticks, thinned, tight_layout, use_headless_backend
@@ -104,8 +105,45 @@ def power_names(sol):
     return [n for n in sol.dae.y_names if ".P_in_" in n or ".P_out_" in n]
 
 
+class _Panels:
+    """One drive-panel figure per panel count, drawn again for each file of standard_plots (pressures, flows and
+    motion have one panel per drive): making the figure, its axes and their ticks was a sixth of a file's CPU.
+    Only inside reused_panels(); the figure a plot function returns to a caller is always its own."""
+
+    active = False
+    grids: dict = {}
+
+
+@contextlib.contextmanager
+def reused_panels():
+    _Panels.active, _Panels.grids = True, {}
+    try:
+        yield
+    finally:
+        for fig, _ in _Panels.grids.values():
+            plt.close(fig)
+        _Panels.active, _Panels.grids = False, {}
+
+
+def _cleared(fig, axes):
+    """The figure as drive_axes made it: the curves, legends, titles and labels of the last file removed, the
+    axes' limits back to autoscaling on what is drawn next."""
+    for ax in axes:
+        for artist in [*ax.lines, *ax.collections, *ax.patches, *ax.texts]:
+            artist.remove()
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+        ax.set_title("")
+        ax.set_ylabel("")
+        ax.relim()
+        ax.set_autoscale_on(True)
+    return fig, axes
+
+
 def drive_axes(n: int, width=6.4, height=2.7):
     """A grid of n panels (one column up to three, else two), the unused ones hidden."""
+    if _Panels.active and n in _Panels.grids:
+        return _cleared(*_Panels.grids[n])
     ncols = 1 if n <= 3 else 2
     nrows = -(-n // ncols)
     fig, axes = plt.subplots(nrows, ncols, figsize=(width * ncols, height * nrows + 0.9), squeeze=False,
@@ -119,6 +157,8 @@ def drive_axes(n: int, width=6.4, height=2.7):
     for ax in flat[max(0, n - ncols):n]:  # the lowest panel of each column carries the time axis
         ax.set_xlabel("time [s]")
         ax.xaxis.set_tick_params(labelbottom=True)
+    if _Panels.active:
+        _Panels.grids[n] = (fig, flat[:n])
     return fig, flat[:n]
 
 
@@ -223,10 +263,13 @@ def plot_powers(sol, path=None, title=None):
 
 def standard_plots(sol, out: Path) -> list[Path]:
     out = Path(out)
-    made = [
-        plot_pressures(sol, path=out / "pressures.png"),
-        plot_flows(sol, path=out / "flows.png"),
-        plot_motion(sol, path=out / "motion.png"),
+    with reused_panels():
+        made = [
+            plot_pressures(sol, path=out / "pressures.png"),
+            plot_flows(sol, path=out / "flows.png"),
+            plot_motion(sol, path=out / "motion.png"),
+        ]
+    made += [
         plot_power_terms(sol, path=out / "power.png"),
         plot_sankey(sol, path=out / "sankey.png"),
     ]

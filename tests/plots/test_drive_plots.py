@@ -117,3 +117,28 @@ def test_pareto_marks_a_failed_point_instead_of_dropping_it():
     assert "1 of 3 weights solved" in ax.get_title()
     texts = " ".join(t.get_text() for t in fig.texts + ax.texts)
     assert "Maximum_Iterations_Exceeded" in texts and "Infeasible_Problem_Detected" in texts
+
+
+def test_the_drive_panels_drawn_again_on_one_figure_give_the_files_of_separate_figures(rig_solution, tmp_path,
+                                                                                       monkeypatch):
+    """standard_plots draws pressures, flows and motion on one reused figure per panel count: each file must be,
+    byte for byte, what its plot function writes on a figure of its own."""
+    import matplotlib.pyplot as plt
+
+    from dcsim.plots import standard
+
+    made = []
+    subplots = plt.subplots
+    monkeypatch.setattr(standard.plt, "subplots", lambda *a, **k: made.append(1) or subplots(*a, **k))
+    together = tmp_path / "together"
+    together.mkdir()
+    standard.standard_plots(rig_solution, together)
+    figures_together = len(made)
+    apart = tmp_path / "apart"
+    apart.mkdir()
+    for name, plot in (("pressures", standard.plot_pressures), ("flows", standard.plot_flows),
+                       ("motion", standard.plot_motion), ("power", standard.plot_power_terms)):
+        plot(rig_solution, path=apart / f"{name}.png")
+        assert (together / f"{name}.png").read_bytes() == (apart / f"{name}.png").read_bytes(), name
+    assert figures_together < len(made) - figures_together  # a figure was reused (the Sankey makes its own)
+    assert not plt.get_fignums()  # and closed at the end
