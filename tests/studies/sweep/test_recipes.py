@@ -75,4 +75,5 @@ def test_a_sweep_of_parameters_compiles_once(tmp_path, monkeypatch):
                        compile=True)
     again = compiled.log_since(pos)
     assert [r["status"] for r in rows] == ["ok"] * 2
-    assert [s for s, _, _ in again if s == "miss"] == [] and sum(s == "hit" for s, _, _ in again) == 4
+    # nothing compiled: the integrator and the output map loaded whole (no code generated, no compiler called)
+    assert [(s, step) for s, step, _ in again] == [("hit", "load")] * 2
