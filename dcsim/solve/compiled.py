@@ -76,18 +76,18 @@ def enabled(requested: bool = True) -> bool:
     return True
 
 
-def jit_options(tmp: str | None = None) -> dict:
-    """Options for cs.integrator / cs.Function that compile through the cache, building in `tmp` (default: a new
-    temporary folder)."""
+def jit_options(library: str | None = None) -> dict:
+    """Options for cs.integrator / cs.Function that compile through the cache, in a new temporary folder, or in
+    `library` (library_folder: the function is to be saved, linking to its library kept there)."""
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     # the process id goes to cc_cache.py as its log tag: this process's compiles, not others'
     # -S: the front uses the standard library only, and a venv's site start-up doubles its ~40 ms per call
     front = " ".join(shlex.quote(str(a)) for a in (sys.executable, "-S", Path(__file__).with_name("cc_cache.py"),
                                                     folder, cs.__version__, compiler(), os.getpid()))
-    tmp = tmp or tempfile_folder()
+    tmp = library or tempfile_folder()
     return {"jit": True, "compiler": "shell", "jit_name": "dcsim_jit", "jit_temp_suffix": False,
-            "jit_serialize": "link",  # a saved function loads its library where it was built (library_folder)
+            **({"jit_serialize": "link"} if library else {}),  # saved: it loads its library where it was built
             "jit_cleanup": False,  # the folder goes as a whole (remove_folder), the loaded library stays mapped
             "jit_options": {"compiler": front, "linker": front, "flags": FLAGS, "directory": tmp + os.sep,
                             "cleanup": False}}
