@@ -24,6 +24,7 @@ from pathlib import Path
 from dcsim.api import Model, load_model
 from dcsim.core.component import ModelError
 from dcsim.cycles.cycle import Cycle
+from dcsim.foundations.textfile import read_text
 from dcsim.parameters import Parameters
 from dcsim.solve import compiled
 from dcsim.solve.options import SolverOptions
@@ -174,12 +175,13 @@ class Recipe:
     @classmethod
     def read(cls, path) -> Recipe:
         path = Path(path)
+        text = read_text(path, ModelError, what="recipe (parameters.json)")
         try:
-            data = json.loads(path.read_text())
-        except OSError as exc:
-            raise FileNotFoundError(f"{path}: cannot read the recipe ({exc.strerror or exc})") from None
+            data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ModelError(f"{path}: not valid JSON ({exc})") from None
+        except RecursionError:
+            raise ModelError(f"{path}: nested too deeply to be a dcsim recipe") from None
         return cls.from_json(data, str(path))
 
 

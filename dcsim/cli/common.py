@@ -18,6 +18,7 @@ def parse_sets(items) -> dict:
     import yaml  # the commands' modules stay light until a command runs (dcsim --help)
 
     from dcsim.core.component import ModelError
+    from dcsim.foundations.yamlfile import safe_load
 
     out = {}
     for item in items or []:
@@ -27,9 +28,9 @@ def parse_sets(items) -> dict:
         if not key.strip():
             raise ModelError(f"--set {item}: the component.parameter before '=' is empty")
         try:
-            parsed = yaml.safe_load(value) if value.strip() else value
-        except yaml.YAMLError as exc:
-            raise ModelError(f"--set {item}: the value is not valid YAML ({' '.join(str(exc).split())[:120]}); "
+            parsed = safe_load(value) if value.strip() else value
+        except (yaml.YAMLError, RecursionError) as exc:
+            raise ModelError(f"--set {item[:80]}: the value is not valid YAML ({' '.join(str(exc).split())[:120]}); "
                              f"quote it for the shell, e.g. --set '{key.strip()}=90 mm'") from None
         if isinstance(parsed, (dict, list)):
             raise ModelError(f"--set {item}: expected one value (a number or 'number unit'), got a "

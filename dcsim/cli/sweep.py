@@ -50,7 +50,7 @@ def cmd_sweep(args) -> int:
 
     # resumable, so written in place (a rerun adds the points missing); --out is checked and locked first
     out = Path(args.out or Path("results") / f"sweep_{Path(args.spec).stem}")
-    guard = ResultFolder(out)
+    guard = ResultFolder(out, replaces=False)
     guard.check()
     guard.acquire()  # a second sweep into the same folder is refused: results.csv has one writer
     try:

@@ -5,7 +5,9 @@
         folder.commit()                      # status 'complete' stamped, then the target replaced as a whole
 
 - `open` (entering the with) checks before any solving that the target can be written: not a file, not read-only,
-  a name the file system accepts; and takes the lock DIR.lock (a second writer is refused with one line).
+  a name the file system accepts, holding no file dcsim did not write (a user's file, an input: replacing the
+  folder would delete it; MANIFEST lists what dcsim wrote); and takes the lock DIR.lock (a second writer is
+  refused with one line).
 - `commit` stamps "status": "complete" into the status files and swaps the new folder in for the old one; the
   old one is kept until the new one is in place (signals are held back during the two renames).
 - A run that fails or is interrupted (`finish(status)`, or any exception inside the with) never touches DIR: what it
@@ -26,6 +28,7 @@ from dcsim.foundations.interrupts import Interrupted
 
 STATUSES = ("complete", "failed", "interrupted")
 FAILED_SUFFIX = ".failed"
+MANIFEST = ".dcsim-files"  # in every result folder: the files dcsim wrote there, one relative path a line
 
 
 class OutputError(ValueError):
@@ -47,8 +50,9 @@ def failed_path(target) -> Path:
 class ResultFolder:
     """One writer's result folder: see the module docstring. `option` names the CLI option in messages."""
 
-    def __init__(self, target, status_files=(), option: str = "--out"):
+    def __init__(self, target, status_files=(), option: str = "--out", replaces: bool = True):
         self.target = Path(target)
+        self.replaces = replaces  # False: a folder written in place (a resumable sweep), never replaced whole
         self.status_files = tuple(status_files)
         self.option = option
         self.parent = self.target.parent if str(self.target.parent) else Path(".")
@@ -80,6 +84,13 @@ class ResultFolder:
         for folder in (self.parent, t) if t.exists() else (self.parent,):
             if not os.access(folder, os.W_OK | os.X_OK):
                 self._refuse(f"{folder} is not writable")
+        for folder in (t, failed_path(t)) if self.replaces else ():
+            foreign = foreign_files(folder, self.status_files)
+            if foreign:
+                shown = ", ".join(f"'{name}'" for name in foreign[:3]) + (" ..." if len(foreign) > 3 else "")
+                self._refuse(f"{folder} holds {len(foreign)} file(s) dcsim did not write there ({shown}); a "
+                             f"result replaces its folder as a whole, so give a new or empty folder, or move "
+                             f"those files out")
 
     def acquire(self):
         """Take DIR.lock (flock: a crashed writer's lock is released by the kernel); refuse a live second writer."""
@@ -174,6 +185,7 @@ class ResultFolder:
     def commit(self):
         """The run is complete: stamp it and replace the target as a whole."""
         self.stamp("complete")
+        write_manifest(self.path)
         with _signals_held():
             old = self.parent / f".{self.target.name}.old-{os.getpid()}"
             if self.target.exists():
@@ -189,6 +201,7 @@ class ResultFolder:
         self.status = status
         try:
             self.stamp(status, error)
+            write_manifest(self.path)
         except OSError:
             pass  # a full disk: the folder's name still says it failed
         dest = failed_path(self.target)
@@ -196,6 +209,40 @@ class ResultFolder:
             shutil.rmtree(dest, ignore_errors=True)
             os.rename(self.path, dest)
         return dest
+
+
+def _files_in(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if not p.is_dir() and p.name != MANIFEST)
+
+
+def write_manifest(folder: Path):
+    """MANIFEST of `folder`: what dcsim wrote, so that a later run can tell a user's file from its own."""
+    tmp = folder / (MANIFEST + ".part")
+    tmp.write_text("".join(f"{name}\n" for name in _files_in(folder)))
+    os.replace(tmp, folder / MANIFEST)
+
+
+def foreign_files(folder: Path, status_files=()) -> list[str]:
+    """Files in an existing `folder` that no dcsim run wrote there (a user's, or an input), which replacing the
+    folder would delete. A folder without MANIFEST counts as dcsim's only when its first status file says so (a
+    result of a dcsim before MANIFEST); otherwise everything in it is foreign."""
+    if not folder.is_dir():
+        return []
+    present = _files_in(folder)
+    manifest = folder / MANIFEST
+    if manifest.is_file():
+        try:
+            written = set(manifest.read_text(encoding="utf-8").splitlines())
+        except (OSError, UnicodeDecodeError):
+            written = set()
+        return [name for name in present if name not in written]
+    if present and status_files:
+        try:
+            if json.loads((folder / status_files[0]).read_text()).get("status") in STATUSES:
+                return []
+        except (OSError, ValueError, AttributeError):
+            pass
+    return present
 
 
 def _renamed(obj, old: str, new: str):

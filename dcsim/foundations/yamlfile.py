@@ -11,8 +11,9 @@ from pathlib import Path
 
 import yaml
 
+from dcsim.foundations.textfile import MAX_BYTES, read_text
+
 MAX_ALIAS_NODES = 100_000  # nodes reached through aliases beyond the document's own; real files use a few dozen
-MAX_BYTES = 64 * 2**20  # a model, cycle or map file is kilobytes; a larger file is not one of them
 
 
 class YamlFileError(ValueError):
@@ -67,27 +68,36 @@ def safe_load(text: str):
         loader.dispose()
 
 
-def load_yaml(path, error: type[Exception] = YamlFileError) -> dict:
-    """The top-level mapping of the YAML file at `path`.
+def yaml_problem(exc: Exception, text: str = "") -> str:
+    """' at line L, column C: what' of a YAML error (its own text repeats '<unicode string>' and the context)."""
+    if isinstance(exc, yaml.reader.ReaderError):  # a character YAML does not allow, e.g. a NUL byte
+        return (f" at line {text[:exc.position].count(chr(10)) + 1}: character #x{exc.character:04x} is not "
+                f"allowed ({exc.reason})")
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or " ".join(str(exc).split())
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    return f"{where}: {problem}"
+
+
+def load_yaml(path, error: type[Exception] = YamlFileError, allow_empty: bool = False) -> dict:
+    """The top-level mapping of the YAML file at `path` ({} for an empty one when `allow_empty`).
 
     `error` is the exception class raised (with a message that starts with the path), so that each caller keeps
     the error type its own callers catch (a model error in a model loader)."""
     path = Path(path)
-    if not path.exists():
-        raise error(f"{path}: file not found")
+    text = read_text(path, error, MAX_BYTES, "YAML file")
     try:
-        if path.stat().st_size > MAX_BYTES:
-            raise error(f"{path}: {path.stat().st_size / 2**20:.0f} MiB, larger than any model, cycle or map file "
-                        f"({MAX_BYTES // 2**20} MiB at most)")
-        data = safe_load(path.read_text(encoding="utf-8"))
-    except UnicodeDecodeError as exc:
-        raise error(f"{path}: not a UTF-8 text file (byte {exc.start}: {exc.reason})") from None
-    except OSError as exc:
-        raise error(f"{path}: cannot be read: {exc.strerror or exc}") from None
+        data = safe_load(text)
     except AliasBombError as exc:
         raise error(f"{path}: {exc}") from None
     except yaml.YAMLError as exc:
-        raise error(f"{path}: not valid YAML: {' '.join(str(exc).split())}") from None
+        raise error(f"{path}: not valid YAML{yaml_problem(exc, text)}") from None
+    except RecursionError:
+        raise error(f"{path}: nested too deeply to be a dcsim file; refused") from None
+    if data is None:
+        if allow_empty:
+            return {}
+        raise error(f"{path}: empty (no YAML content); expected a mapping of 'key: value' lines")
     if not isinstance(data, dict):
         raise error(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
     return data

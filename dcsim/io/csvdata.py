@@ -25,7 +25,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from dcsim.foundations.textfile import read_text
 from dcsim.foundations.units import UnitError, display_unit, offset_aware_to_si, parse_header, same_dimension, to_si
+
+
+# rows x columns read at most: a 10 ms record of 20 columns over 80 minutes; held as Python strings while parsed,
+# that many cells take about 0.6 GB, so a larger (or hostile) file is refused before it is split
+MAX_CELLS = 10_000_000
 
 
 class DataError(ValueError):
@@ -49,10 +55,8 @@ def read_table(path: Path, example_header: str):
 
     The one reader of the format: a `#` comment block, a header row of 'name [unit]' columns, rows of cells;
     a row with the wrong number of cells is an error naming its line."""
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read the file ({exc.strerror})") from exc
+    text = read_text(path, DataError, what="data file")
+    lines = text.splitlines()
     comments, n = [], 0
     while n < len(lines) and (lines[n].lstrip().startswith("#") or not lines[n].strip()):
         if lines[n].lstrip().startswith("#"):
@@ -60,8 +64,19 @@ def read_table(path: Path, example_header: str):
         n += 1
     if n == len(lines):
         raise DataError(f"{path}: no header row after the comment block (expected e.g. '{example_header}')")
+    cells = (len(lines) - n) * (lines[n].count(",") + 1)
+    if cells > MAX_CELLS:
+        raise DataError(f"{path}: {len(lines) - n - 1} rows x {lines[n].count(',') + 1} columns, more than the "
+                        f"{MAX_CELLS:,} cells dcsim reads; keep the columns used, or fewer rows")
     header = [parse_header(c) for c in lines[n].split(",")]
     names = [h[0] for h in header]
+    for col, (name, unit) in enumerate(header, start=1):
+        if not name:
+            raise DataError(f"{path}: line {n + 1}, column {col} of the header has no name (expected "
+                            f"'name [unit]', e.g. '{example_header.split(',')[0]}')")
+    dup = sorted({c for c in names if names.count(c) > 1})
+    if dup:
+        raise DataError(f"{path}: column '{dup[0]}' appears more than once in the header (line {n + 1})")
     body = [(i + 1, line.split(",")) for i, line in enumerate(lines[n + 1:], start=n + 1) if line.strip()]
     for lineno, cells in body:
         if len(cells) != len(names):

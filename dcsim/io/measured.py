@@ -49,6 +49,7 @@ import yaml
 
 from dcsim.core.component import nearest
 from dcsim.foundations.units import UnitError, display_unit, same_dimension, to_si
+from dcsim.foundations.yamlfile import load_yaml
 from dcsim.io.csvdata import DataError, column_values, convert, local_spikes, metadata, read_table
 
 
@@ -119,12 +120,7 @@ def _read_spec(csv_path: Path, comments: str, sidecar) -> tuple[dict, Path | Non
     """{'inputs': [...], 'measurements': {name: noise string or None}, 'ignore': [...], 'model': ...}."""
     path = Path(sidecar) if sidecar else sidecar_path(csv_path)
     if path.exists() and path.resolve() != csv_path.resolve():
-        try:
-            raw = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as exc:
-            raise DataError(f"{path}: not valid YAML: {exc}") from None
-        if not isinstance(raw, dict):
-            raise DataError(f"{path}: expected a mapping with inputs, measurements (and ignore, model)")
+        raw = load_yaml(path, DataError, allow_empty=True)  # an empty sidecar declares nothing, as none at all
         unknown = set(raw) - {"inputs", "measurements", "ignore", "model", "description", "notes"}
         if unknown:
             key = sorted(unknown)[0]
@@ -166,9 +162,6 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
     model_inputs: the model's input names. Without them only the file's own consistency is checked."""
     path = Path(path)
     comments, header, names, body = read_table(path, "time [s],name [unit],...")
-    dup = sorted({c for c in names if names.count(c) > 1})
-    if dup:
-        raise DataError(f"{path}: column '{dup[0]}' appears more than once in the header")
     if len(body) < 3:
         raise DataError(f"{path}: {len(body)} data rows; a record needs at least 3")
     comment_text = "\n".join(comments)

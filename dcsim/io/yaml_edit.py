@@ -12,6 +12,8 @@ from pathlib import Path
 
 import yaml
 
+from dcsim.foundations.yamlfile import safe_load
+
 
 def component_line(lines, comp):
     """(line index of 'comp:', indentation) inside the top-level 'components:' mapping."""
@@ -169,7 +171,7 @@ def edited_as_intended(new, old, changes, model_path, out_path) -> bool:
     """Whether the edited text `new` (at out_path) reads back as the original `old` (at model_path) with exactly
     `changes` ({component: {key: value}}) applied: same keys, same connections, paths pointing at the same files."""
     try:
-        a, b = yaml.safe_load(new), yaml.safe_load(old)
+        a, b = safe_load(new), safe_load(old)
     except yaml.YAMLError:
         return False
     if not isinstance(a, dict) or set(a) != set(b):
@@ -179,7 +181,7 @@ def edited_as_intended(new, old, changes, model_path, out_path) -> bool:
         if not isinstance(got, dict):
             return False
         want = dict(entry)
-        want.update({k: yaml.safe_load(yaml_scalar(v)) for k, v in changes.get(comp, {}).items()})
+        want.update({k: safe_load(yaml_scalar(v)) for k, v in changes.get(comp, {}).items()})
         for k, v in want.items():
             gv = got.get(k)
             if isinstance(v, str) and v.endswith((".yaml", ".yml", ".csv")):

@@ -21,21 +21,62 @@ def status_of(folder, name="summary.json"):
     return json.loads((folder / name).read_text())["status"]
 
 
-def complete_result(target, text):
+def complete_result(target, text, extra=()):
     with ResultFolder(target, ["summary.json"]) as f:
         (f.path / "summary.json").write_text(json.dumps({"status": "writing", "run": text}))
         (f.path / "data.csv").write_text(text)
+        for name in extra:
+            (f.path / name).write_text(text)
         f.commit()
 
 
 def test_commit_replaces_the_whole_folder_and_stamps_complete(tmp_path):
     target = tmp_path / "out"
-    complete_result(target, "first")
-    (target / "extra_from_first.png").write_text("old plot")
-    complete_result(target, "second")
-    assert sorted(p.name for p in target.iterdir()) == ["data.csv", "summary.json"]  # nothing of the first run
+    complete_result(target, "first", extra=["extra_from_first.png"])
+    complete_result(target, "second")  # nothing of the first run is left
+    assert sorted(p.name for p in target.iterdir()) == [".dcsim-files", "data.csv", "summary.json"]
     assert status_of(target) == "complete" and (target / "data.csv").read_text() == "second"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]  # no lock, no temporary folder left
+
+
+def test_a_folder_with_files_dcsim_did_not_write_is_refused_and_kept(tmp_path):
+    """--out that holds a user's files (or the inputs: `--out models`) would lose them when the result replaces
+    the folder: refused before any work, naming the folder and the file, every file left as it was."""
+    user = tmp_path / "models"
+    user.mkdir()
+    (user / "my_machine.yaml").write_text("name: mine\n")
+    with pytest.raises(OutputError, match=r"--out .*models holds 1 file\(s\) dcsim did not write there "
+                                          r"\('my_machine.yaml'\)"):
+        ResultFolder(user, ["summary.json"]).__enter__()
+    assert (user / "my_machine.yaml").read_text() == "name: mine\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["models"]  # no lock, no temporary folder left
+
+    target = tmp_path / "out"  # a user's note added to an earlier result: refused too
+    complete_result(target, "first")
+    (target / "notes.txt").write_text("keep me")
+    with pytest.raises(OutputError, match=r"'notes.txt'"):
+        complete_result(target, "second")
+    assert (target / "notes.txt").read_text() == "keep me" and (target / "data.csv").read_text() == "first"
+
+    failed = failed_path(tmp_path / "again")  # DIR.failed/ is replaced by a failure: the same rule
+    failed.mkdir()
+    (failed / "mine.csv").write_text("1,2")
+    with pytest.raises(OutputError, match=r"again.failed holds 1 file\(s\) .*'mine.csv'"):
+        ResultFolder(tmp_path / "again", ["summary.json"]).check()
+
+
+def test_a_result_of_a_dcsim_before_the_manifest_is_still_replaced(tmp_path):
+    target = tmp_path / "old"
+    target.mkdir()
+    (target / "summary.json").write_text(json.dumps({"status": "complete"}))
+    (target / "timeseries.csv").write_text("t\n")
+    complete_result(target, "new")
+    assert (target / "data.csv").read_text() == "new" and not (target / "timeseries.csv").exists()
+
+
+def test_a_folder_written_in_place_may_hold_other_files(tmp_path):
+    (tmp_path / "notes.txt").write_text("x")
+    ResultFolder(tmp_path, replaces=False).check()  # a resumable sweep adds its files, removes none
 
 
 def test_a_failure_leaves_the_previous_result_and_goes_to_dir_failed(tmp_path):
