@@ -65,8 +65,10 @@ def parse_list(text: str, option: str, kind=float, count: int | None = None) -> 
     return values
 
 
-def check_file_target(path, option: str):
-    """A single output file (fit's YAML and plot): not a folder, its folder writable, its name not too long."""
+def check_file_target(path, option: str, inputs=(), ours=None):
+    """A single output file (fit's YAML and plot): not a folder, not one of the `inputs`, its folder writable, its
+    name not too long; an existing file only when `ours(first bytes)` says dcsim wrote it (else a user's file,
+    e.g. a model, would be overwritten)."""
     import os
     from pathlib import Path
 
@@ -75,6 +77,18 @@ def check_file_target(path, option: str):
     path = Path(path)
     if path.is_dir():
         raise OutputError(f"{option} {path}: is a folder; give a file name")
+    for given in inputs:
+        if path.exists() and Path(given).exists() and path.resolve() == Path(given).resolve():
+            raise OutputError(f"{option} {path}: is the input {given}; give another file name")
+    if ours is not None and path.is_file():
+        try:
+            with open(path, "rb") as fh:
+                head = fh.read(4096)
+        except OSError:
+            head = b""
+        if not ours(head):
+            raise OutputError(f"{option} {path}: exists and was not written by dcsim; give a new file name, or "
+                              f"delete it first")
     parent = path.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)

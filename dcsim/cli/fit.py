@@ -39,8 +39,9 @@ def cmd_fit(args) -> int:
         from dcsim.foundations.units import to_si
 
         kwargs["p_open"] = to_si(args.p_open, "Pa")  # fixed, e.g. the spring setting of the data sheet
-    for option, path in (("--out", out), ("--plot", plot)):  # before fitting: a file we could not write
-        check_file_target(path, option)
+    for option, path, ours in (("--out", out, lambda head: head.startswith(b"# Fitted by dcsim")),
+                               ("--plot", plot, lambda head: b"Matplotlib" in head)):  # before fitting
+        check_file_target(path, option, inputs=[args.data], ours=ours)
     report = fn(args.data, out, plot, **kwargs)
     print(fitting.format_report(report))
     print(f"wrote {out} and {plot}")

@@ -109,7 +109,7 @@ def to_display(values, si_unit: str):
     return values * factor(si_unit, du), du
 
 
-_HEADER = re.compile(r"^\s*(.+?)\s*\[(.*)\]\s*$")
+_HEADER = re.compile(r"^\s*(.*?)\s*\[(.*)\]\s*$")
 
 
 def parse_header(column: str) -> tuple[str, str]:

@@ -79,8 +79,8 @@ def yaml_problem(exc: Exception, text: str = "") -> str:
     return f"{where}: {problem}"
 
 
-def load_yaml(path, error: type[Exception] = YamlFileError, allow_empty: bool = False) -> dict:
-    """The top-level mapping of the YAML file at `path` ({} for an empty one when `allow_empty`).
+def load_yaml(path, error: type[Exception] = YamlFileError) -> dict:
+    """The top-level mapping of the YAML file at `path`.
 
     `error` is the exception class raised (with a message that starts with the path), so that each caller keeps
     the error type its own callers catch (a model error in a model loader)."""
@@ -95,8 +95,6 @@ def load_yaml(path, error: type[Exception] = YamlFileError, allow_empty: bool = 
     except RecursionError:
         raise error(f"{path}: nested too deeply to be a dcsim file; refused") from None
     if data is None:
-        if allow_empty:
-            return {}
         raise error(f"{path}: empty (no YAML content); expected a mapping of 'key: value' lines")
     if not isinstance(data, dict):
         raise error(f"{path}: expected a mapping at the top level, got {type(data).__name__}")

@@ -68,12 +68,14 @@ def read_table(path: Path, example_header: str):
     if cells > MAX_CELLS:
         raise DataError(f"{path}: {len(lines) - n - 1} rows x {lines[n].count(',') + 1} columns, more than the "
                         f"{MAX_CELLS:,} cells dcsim reads; keep the columns used, or fewer rows")
-    header = [parse_header(c) for c in lines[n].split(",")]
+    raw = lines[n].split(",")
+    header = [parse_header(c) for c in raw]
     names = [h[0] for h in header]
-    for col, (name, unit) in enumerate(header, start=1):
-        if not name:
-            raise DataError(f"{path}: line {n + 1}, column {col} of the header has no name (expected "
-                            f"'name [unit]', e.g. '{example_header.split(',')[0]}')")
+    for col, (text, (name, unit)) in enumerate(zip(raw, header), start=1):
+        if not name or "[" in name or "]" in name:
+            what = "has no name" if not name else f"'{text.strip()[:40]}' is not 'name [unit]'"
+            raise DataError(f"{path}: line {n + 1}, column {col} of the header {what} (expected 'name [unit]', "
+                            f"e.g. '{example_header.split(',')[0]}')")
     dup = sorted({c for c in names if names.count(c) > 1})
     if dup:
         raise DataError(f"{path}: column '{dup[0]}' appears more than once in the header (line {n + 1})")

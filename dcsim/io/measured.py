@@ -119,8 +119,10 @@ def _list(value, where):
 def _read_spec(csv_path: Path, comments: str, sidecar) -> tuple[dict, Path | None]:
     """{'inputs': [...], 'measurements': {name: noise string or None}, 'ignore': [...], 'model': ...}."""
     path = Path(sidecar) if sidecar else sidecar_path(csv_path)
+    if sidecar and not path.exists():  # a sidecar the user named is never silently replaced by guesses
+        raise DataError(f"{path}: sidecar not found (given for {csv_path})")
     if path.exists() and path.resolve() != csv_path.resolve():
-        raw = load_yaml(path, DataError, allow_empty=True)  # an empty sidecar declares nothing, as none at all
+        raw = load_yaml(path, DataError)
         unknown = set(raw) - {"inputs", "measurements", "ignore", "model", "description", "notes"}
         if unknown:
             key = sorted(unknown)[0]
