@@ -34,9 +34,18 @@ def command_in(argv) -> str | None:
     return None
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse with dcsim's error form: one line 'error: ...' naming the option (argparse prints the usage, then
+    'dcsim run: error: ...'), and exit code 2."""
+
+    def error(self, message):
+        print(f"error: {self.prog}: {message} ({self.prog} --help)", file=sys.stderr)
+        sys.exit(2)
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser; `command` (one of COMMANDS) gets its full options, the others only their name and help."""
-    p = argparse.ArgumentParser(prog="dcsim", description="Displacement-controlled hydraulic actuators: simulate, "
+    p = Parser(prog="dcsim", description="Displacement-controlled hydraulic actuators: simulate, "
                                 "compare with load sensing, size, diagnose.")
     p.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -53,7 +62,7 @@ def unknown_command(word: str) -> str:
     lower = {name.lower(): name for name in COMMANDS}
     match = difflib.get_close_matches(word.lower(), lower, n=1, cutoff=0.5)
     hint = f" (did you mean '{lower[match[0]]}'?)" if match else ""
-    return f"dcsim: unknown command '{word}'{hint}; commands: {', '.join(COMMANDS)} (dcsim --help)"
+    return f"error: unknown command '{word}'{hint}; commands: {', '.join(COMMANDS)} (dcsim --help)"
 
 
 def main(argv=None) -> int:

@@ -198,15 +198,32 @@ def apply_solver_options(args):
     solver_from_args(args)
 
 
-def positive_float(option: str):
+def positive_float(option: str, example: str = "1e-6"):
+    """An argparse type: a finite number above 0, else one line naming the option."""
     def parse(text):
         import argparse
+        import math
 
         try:
             value = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number, e.g. 1e-6") from None
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number, e.g. 1e-6")
+            value = math.nan
+        if not (value > 0 and math.isfinite(value)):
+            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number, e.g. {example}")
+        return value
+    return parse
+
+
+def whole_number(option: str, minimum: int = 1):
+    """An argparse type: a whole number >= minimum, else one line naming the option."""
+    def parse(text):
+        import argparse
+
+        try:
+            value = int(text)
+        except ValueError:
+            value = minimum - 1
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{option} {text}: expected a whole number >= {minimum}")
         return value
     return parse

@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from dcsim.cli.common import add_solver_options, parse_sets, result_folder, solver_from_args
+from dcsim.cli.common import add_solver_options, parse_sets, result_folder, solver_from_args, whole_number
 from dcsim.foundations.progress import TimeBar
 from dcsim.foundations.resources import find_input
 
@@ -34,7 +34,8 @@ def register(sub):
                    "steady state")
     c.add_argument("--uncertainty", action="store_true", help="also vary every assumption over its documented "
                    "range (dcsim params): the band of the ratio, tornado.png")
-    c.add_argument("--processes", type=int, help="worker processes of the uncertainty study (default: one per CPU)")
+    c.add_argument("--processes", type=whole_number("--processes"),
+                   help="worker processes of the uncertainty study (default: one per CPU)")
     c.add_argument("--quiet", action="store_true", help="no progress bar")
     add_solver_options(c)
     c.set_defaults(func=cmd_compare)

@@ -6,7 +6,7 @@ import sys
 import warnings
 from pathlib import Path
 
-from dcsim.cli.common import result_folder
+from dcsim.cli.common import result_folder, whole_number
 
 
 def register(subparsers):
@@ -26,12 +26,13 @@ def register(subparsers):
                    "its sidecar DATA.yaml says which columns are inputs and which measurements, with noise levels")
     d.add_argument("--sidecar", help="sidecar YAML (default: the CSV's name with .yaml)")
     d.add_argument("--out", help="output folder (default results/diagnosis_<data name>)")
-    d.add_argument("--max-effects", type=int, default=1, metavar="N",
+    d.add_argument("--max-effects", type=whole_number("--max-effects"), default=1, metavar="N",
                    help="add up to N effects one after the other, with joint refits (default 1)")
     d.add_argument("--effects", help="comma-separated subset of the library to consider (default: all)")
     d.add_argument("--allow-missing", action="store_true",
                    help="leave NaN / empty measurement samples out of the comparison instead of stopping")
-    d.add_argument("--workers", type=int, help="processes for the candidate fits (default min(2, cores))")
+    d.add_argument("--workers", type=whole_number("--workers"),
+                   help="processes for the candidate fits (default min(2, cores))")
     d.add_argument("--no-plots", action="store_true", help="skip residuals.png and before_after.png")
     d.add_argument("--list-effects", action="store_true", help="print the effect library and exit")
     d.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -1,7 +1,7 @@
 """`dcsim fmu MODEL --out FILE.fmu [--check CYCLE]`: export the model as an FMI 3.0 Model Exchange FMU."""
 from __future__ import annotations
 
-from dcsim.cli.common import apply_sets, parse_sets
+from dcsim.cli.common import apply_sets, parse_sets, positive_float
 
 
 def register(sub):
@@ -15,10 +15,13 @@ def register(sub):
     f.add_argument("--cycle", help="cycle whose inputs at t = 0 give the steady start (default: --check's cycle, "
                    "else the model's run.cycle)")
     f.add_argument("--check", metavar="CYCLE", help="simulate the FMU with fmpy on this cycle and compare with IDAS")
-    f.add_argument("--t-end", type=float, help="--check: only the first seconds of the cycle")
-    f.add_argument("--tol", type=float, default=0.1, help="--check: largest deviation allowed, %% of each output's "
+    f.add_argument("--t-end", type=positive_float("--t-end", "2 (seconds)"),
+                   help="--check: only the first seconds of the cycle")
+    f.add_argument("--tol", type=positive_float("--tol", "0.1 (%)"), default=0.1,
+                   help="--check: largest deviation allowed, %% of each output's "
                    "range (default 0.1)")
-    f.add_argument("--rtol", type=float, default=1e-6, help="--check: relative tolerance of both integrators (CVode "
+    f.add_argument("--rtol", type=positive_float("--rtol"), default=1e-6,
+                   help="--check: relative tolerance of both integrators (CVode "
                    "for the FMU, IDAS for dcsim; absolute: rtol x each state's nominal value; default 1e-6)")
     f.add_argument("-O", dest="optimize", default="0", choices=["0", "1", "2"], help="C optimisation level "
                    "(default 0: fastest compile)")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from dcsim.cli.common import whole_number
+
 
 def register(sub):
     r = sub.add_parser("sweep", help="parameter sweep / design of experiments from a spec file, on dask; writes "
@@ -14,7 +16,8 @@ def register(sub):
     where = r.add_mutually_exclusive_group()
     where.add_argument("--scheduler", metavar="ADDRESS", help="a running dask scheduler, e.g. tcp://host:8786 "
                        "(default: $DCSIM_SCHEDULER, else a local cluster)")
-    where.add_argument("--workers", type=int, metavar="N", help="worker processes of the local cluster (default: "
+    where.add_argument("--workers", type=whole_number("--workers"), metavar="N",
+                       help="worker processes of the local cluster (default: "
                        "one per core; 1 runs in this process)")
     r.add_argument("--security", metavar="FILE", help="TLS certificates for a tls:// scheduler: a YAML file of "
                    "tls_ca_file, tls_client_cert, tls_client_key (default: $DCSIM_SECURITY, else dask's own "
@@ -26,9 +29,6 @@ def register(sub):
 def cmd_sweep(args) -> int:
     from dcsim.studies.sweep import run_spec
 
-    if args.workers is not None and args.workers < 1:
-        print("error: --workers: expected a whole number >= 1", file=sys.stderr)
-        return 2
     if args.security:
         import os
 

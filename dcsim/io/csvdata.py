@@ -28,7 +28,6 @@ import yaml
 from dcsim.foundations.textfile import read_text
 from dcsim.foundations.units import UnitError, display_unit, offset_aware_to_si, parse_header, same_dimension, to_si
 
-
 # rows x columns read at most: a 10 ms record of 20 columns over 80 minutes; held as Python strings while parsed,
 # that many cells take about 0.6 GB, so a larger (or hostile) file is refused before it is split
 MAX_CELLS = 10_000_000
@@ -71,7 +70,7 @@ def read_table(path: Path, example_header: str):
     raw = lines[n].split(",")
     header = [parse_header(c) for c in raw]
     names = [h[0] for h in header]
-    for col, (text, (name, unit)) in enumerate(zip(raw, header), start=1):
+    for col, (text, (name, _)) in enumerate(zip(raw, header), start=1):
         if not name or "[" in name or "]" in name:
             what = "has no name" if not name else f"'{text.strip()[:40]}' is not 'name [unit]'"
             raise DataError(f"{path}: line {n + 1}, column {col} of the header {what} (expected 'name [unit]', "
