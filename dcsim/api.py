@@ -31,6 +31,36 @@ RUN_KEYS = {"cycle": None, "rtol": "1", "atol": "1", "steady_start": None, "chun
             "algebraic_error_test": None, "default_inputs": None}
 
 
+def check_run_settings(run: dict, path) -> None:
+    """The model file's run: values, each of its kind, so that a typo is one line here and not a solver that fails
+    at t = 0 (a negative rtol) or a Python error (rtol: abc)."""
+    import math
+
+    for key in ("rtol", "atol"):
+        if key in run:
+            value = run[key]
+            try:
+                number = float(value) if not isinstance(value, bool) else math.nan
+            except (TypeError, ValueError):
+                number = math.nan
+            if not (0 < number < 1):
+                raise YamlError(f"{path}: run.{key}: {value!r}: expected a number between 0 and 1, e.g. 1e-6")
+    if "chunk" in run and (isinstance(run["chunk"], bool) or not isinstance(run["chunk"], int) or run["chunk"] < 1):
+        raise YamlError(f"{path}: run.chunk: {run['chunk']!r}: expected a whole number of output steps >= 1")
+    if "max_step" in run:
+        try:
+            step = to_si(run["max_step"], "s")
+        except (UnitError, TypeError, ValueError) as exc:
+            raise YamlError(f"{path}: run.max_step: {exc}") from None
+        if not (step > 0 and math.isfinite(step)):
+            raise YamlError(f"{path}: run.max_step: {run['max_step']!r}: expected a positive time, e.g. 10 ms")
+    if "steady_start" in run and not isinstance(run["steady_start"], bool):
+        raise YamlError(f"{path}: run.steady_start: {run['steady_start']!r}: expected true or false")
+    if "cycle" in run and not isinstance(run["cycle"], str):
+        raise YamlError(f"{path}: run.cycle: expected the path of a cycle YAML file, got "
+                        f"{type(run['cycle']).__name__}")
+
+
 class Model:
     """A model from YAML (or a System built in Python), its frozen DAE and a cached simulator."""
 
@@ -68,9 +98,12 @@ class Model:
             check_overrides(data, path, overrides)
             built = build_system(data, path, overrides)
         run = data.get("run") or {}
+        if not isinstance(run, dict):
+            raise YamlError(f"{path}: run: expected a mapping of {', '.join(RUN_KEYS)}, got {type(run).__name__}")
         for key in run:
             if key not in RUN_KEYS:
                 raise YamlError(f"{path}: run.{key}: unknown key; valid: {', '.join(RUN_KEYS)}")
+        check_run_settings(run, path)
         if "cycle" in run:
             run = {**run, "cycle": str((path.parent / run["cycle"]).resolve())}
         model = cls(built, str(path), run, data)

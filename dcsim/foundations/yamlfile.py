@@ -47,6 +47,23 @@ _SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 class BoundedLoader(_SafeLoader):
     """yaml's safe loader that refuses a document whose aliases expand to more than MAX_ALIAS_NODES extra nodes."""
 
+    def construct_mapping(self, node, deep=False):
+        """A key written twice in one mapping is an error: YAML keeps the last silently, so a pasted second
+        `lp:` or `d_K:` would change a model without a word (keys brought in by a `<<:` merge may be overridden)."""
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge" or not isinstance(key_node, yaml.ScalarNode):
+                    continue
+                key = (self.resolve(yaml.ScalarNode, key_node.value, (True, False))
+                       if key_node.tag is None else key_node.tag, key_node.value)
+                if key in seen:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key '{key_node.value}' appears twice in this mapping (first at line "
+                        f"{seen[key] + 1}); YAML would keep the second silently", key_node.start_mark)
+                seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
     def get_single_node(self):
         node = super().get_single_node()
         if node is not None:

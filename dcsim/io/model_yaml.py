@@ -145,7 +145,9 @@ def build_system(data: dict, path: Path, overrides: dict | None = None) -> Syste
     for name, entry in comps.items():
         where = f"{path}: components.{name}"
         if not isinstance(entry, dict) or "type" not in entry:
-            raise YamlError(f"{where}: expected a mapping with a 'type' key (one of {', '.join(COMPONENT_TYPES)})")
+            got = "no 'type' key" if isinstance(entry, dict) else f"a {type(entry).__name__}"
+            raise YamlError(f"{where}: expected a mapping with a 'type' key, e.g. {{type: Volume, V: 1 L}}, got "
+                            f"{got} (the types: docs/components/README.md)")
         type_name = entry["type"]
         cls = COMPONENT_TYPES.get(type_name)
         if cls is None:
