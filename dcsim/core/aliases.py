@@ -19,6 +19,8 @@ ZERO = "<zero>"
 def alias_pair(residual):
     """(a, sign, b) when residual is a -/+ b, -a, or a with a, b symbols; b None means a = 0."""
     r = residual
+    if not isinstance(r, cs.SX):  # a plain number (an open port's equation with nothing on it): not an alias
+        return None
     if r.is_symbolic():
         return r, 1.0, None
     if r.n_dep() == 1 and r.is_op(cs.OP_NEG) and r.dep(0).is_symbolic():

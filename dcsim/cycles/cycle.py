@@ -12,6 +12,9 @@ from dcsim.cycles.signals import Signal, parse_signal
 from dcsim.foundations.units import UnitError, to_si
 from dcsim.foundations.yamlfile import load_yaml
 
+# output steps of one run: every variable (a few hundred) is kept at each, so 2e6 steps are some GB; a working day
+# at 10 ms is 2.9e6, run as its cycles
+MAX_OUTPUT_STEPS = 2_000_000
 CYCLE_KEYS = ("name", "description", "duration", "dt", "signals", "task_space", "notes")
 # task_space: a tool path that a machine builder turns into drive signals (dcsim/machines/excavator.py)
 
@@ -96,6 +99,13 @@ class Cycle:
             raise ModelError(f"{path}: duration/dt: {exc}") from None
         if not (math.isfinite(duration) and math.isfinite(dt)) or duration <= 0 or dt <= 0 or dt > duration:
             raise ModelError(f"{path}: need 0 < dt <= duration, got dt = {dt} s, duration = {duration} s")
+        if duration / dt > MAX_OUTPUT_STEPS:
+            raise ModelError(f"{path}: duration / dt = {duration:g} s / {dt:g} s = {duration / dt:.3g} output steps, "
+                             f"more than the {MAX_OUTPUT_STEPS:,} a run keeps in memory; a larger dt, or a shorter "
+                             f"cycle")
+        for key in ("name", "description"):
+            if key in data and not isinstance(data[key], str):
+                raise ModelError(f"{path}: {key}: expected text, got {type(data[key]).__name__}")
         return cls(data.get("name", path.stem), duration, dt, data.get("signals") or {}, str(path),
                    data.get("description", ""), raw=data, from_file=True)
 

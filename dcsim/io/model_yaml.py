@@ -77,6 +77,9 @@ def merged_model_dict(path) -> tuple[dict, Path]:
                             f"{', '.join(MODEL_KEYS)}")
     section_types = {"components": dict, "connections": list, "design": dict, "include": list, "run": dict,
                      "fluid": dict}
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise YamlError(f"{path}: {key}: expected text, got a {type(data[key]).__name__}")
     for key, kind in section_types.items():  # a section of the wrong type would fail later, far from its cause
         if data.get(key) is not None and not isinstance(data[key], kind):
             example = "name: {type: ..., ...}" if kind is dict else "- ..."
@@ -168,6 +171,9 @@ def build_system(data: dict, path: Path, overrides: dict | None = None) -> Syste
         except ModelError as exc:
             raise YamlError(f"{where}: {exc}") from None
         system.add(comp)
+    if not data.get("connections") and len(comps) > 1:
+        raise YamlError(f"{path}: connections: missing or empty; {len(comps)} components need their ports joined, "
+                        f"e.g. connections: [[pump.A, cyl.A]]")
     for i, conn in enumerate(data.get("connections") or []):
         if not isinstance(conn, list) or len(conn) < 2:
             raise YamlError(f"{path}: connections[{i}]: expected a list of at least two port names, got {conn!r}")
