@@ -44,7 +44,7 @@ def check_run_settings(run: dict, path) -> None:
             except (TypeError, ValueError):
                 number = math.nan
             if not (0 < number < 1):
-                raise YamlError(f"{path}: run.{key}: {value!r}: expected a number between 0 and 1, e.g. 1e-6")
+                raise YamlError(f"{path}: run.{key}: {value}: expected a number between 0 and 1, e.g. 1e-6")
     if "chunk" in run and (isinstance(run["chunk"], bool) or not isinstance(run["chunk"], int) or run["chunk"] < 1):
         raise YamlError(f"{path}: run.chunk: {run['chunk']!r}: expected a whole number of output steps >= 1")
     if "max_step" in run:

@@ -143,6 +143,11 @@ class Component:
                 raise ModelError(f"{type(self).__name__} '{self.name}': option '{key}' = {raw!r} is not one of "
                                  f"{list(decl.choices)}{nearest(str(raw), map(str, decl.choices))}")
             self.option_values[key] = raw
+        self.check_values(self.values)
+
+    def check_values(self, values: dict) -> None:
+        """Raise a ModelError when values that are each valid are impossible together (a rod wider than its
+        bore); a component with such a rule overrides this."""
 
     def convert(self, key: str, raw) -> float:
         decl = self.params[key]
@@ -169,7 +174,9 @@ class Component:
         if key not in self.params:
             raise ModelError(f"{type(self).__name__} '{self.name}': unknown parameter '{key}'"
                              f"{nearest(key, self.params)}")
-        self.values[key] = self.convert(key, raw)
+        value = self.convert(key, raw)
+        self.check_values({**self.values, key: value})
+        self.values[key] = value
 
     def mark_design(self, key: str, lower, upper):
         """Mark a parameter as a design variable with bounds (SI numbers or unit strings)."""

@@ -37,6 +37,13 @@ class DataError(ValueError):
     """Bad measurement data: the message names the file, the column and what was expected."""
 
 
+def listing(names, limit: int = 12) -> str:
+    """'a, b, c' of column names, the first `limit` and how many more (a file may have thousands)."""
+    names = list(names)
+    more = f", ... ({len(names)} in all)" if len(names) > limit else ""
+    return ", ".join(str(n)[:60] for n in names[:limit]) + more
+
+
 def _linear_map(unit: str, si_unit: str) -> tuple[float, float]:
     """(scale, offset) with value_si = scale * value + offset; offsets only occur for temperatures."""
     offset = offset_aware_to_si(0.0, unit, si_unit)
@@ -115,7 +122,7 @@ def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = N
         if name not in names:
             if name in required:
                 raise DataError(f"{path}: missing column '{name}' (expected in {si_unit} or a compatible unit); "
-                                f"available columns: {', '.join(names)}")
+                                f"available columns: {listing(names)}")
             continue
         col = names.index(name)
         unit = header[col][1]

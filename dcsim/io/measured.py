@@ -50,7 +50,7 @@ import yaml
 from dcsim.core.component import nearest
 from dcsim.foundations.units import UnitError, display_unit, same_dimension, to_si
 from dcsim.foundations.yamlfile import load_yaml
-from dcsim.io.csvdata import DataError, column_values, convert, local_spikes, metadata, read_table
+from dcsim.io.csvdata import DataError, column_values, convert, listing, local_spikes, metadata, read_table
 
 
 class MeasuredDataWarning(UserWarning):
@@ -264,7 +264,7 @@ def _time_column(rec: _Record):
     path, names, body = rec.path, rec.names, rec.body
     tname = next((c for c in ("time", "t") if c in names), None)
     if tname is None:
-        raise DataError(f"{path}: no time column (expected a column 'time [s]'); columns: {', '.join(names)}")
+        raise DataError(f"{path}: no time column (expected a column 'time [s]'); columns: {listing(names)}")
     t, _ = rec.column(tname, "s", kind="time")
     dt = np.diff(t)
     if np.any(dt <= 0):
@@ -293,7 +293,7 @@ def _classify_columns(rec: _Record, spec: dict, tname: str, model_units: dict | 
         for c in inputs + list(meas_spec):
             if c not in names:
                 raise DataError(f"{path}: declared column '{c}' ({src}) is not in the file{nearest(c, others)}; "
-                                f"columns: {', '.join(others)}")
+                                f"columns: {listing(others)}")
         both = set(inputs) & set(meas_spec)
         if both:
             raise DataError(f"{path}: column '{sorted(both)[0]}' is declared both as input and as measurement ({src})")

@@ -29,7 +29,7 @@ import casadi as cs
 
 from dcsim.components.fluid import BULK_MODULUS_OPTION, BULK_MODULUS_PARAMS, effective_bulk_modulus, fluid_param
 from dcsim.core import smooth
-from dcsim.core.component import Component, Option, Param
+from dcsim.core.component import Component, ModelError, Option, Param
 from dcsim.core.ports import HYDRAULIC, SIGNAL, TRANSLATIONAL
 
 
@@ -85,6 +85,11 @@ class DifferentialCylinder(Component):
     }
     ports_doc = {"A": "piston-side chamber", "B": "rod-side (annulus) chamber", "rod": "rod (stroke x, velocity v)",
                  "F": "hydraulic force p_A A_A - p_B A_B (signal out)"}
+
+    def check_values(self, values: dict) -> None:
+        if values["d_R"] >= values["d_K"]:  # the annulus area A_B = pi/4 (d_K^2 - d_R^2) would be <= 0
+            raise ModelError(f"{self.describe()}: rod d_R = {values['d_R'] * 1e3:g} mm is not smaller than the bore "
+                             f"d_K = {values['d_K'] * 1e3:g} mm (the annulus area would be <= 0)")
 
     def areas(self):
         A_A = math.pi / 4 * self.par("d_K") ** 2
