@@ -7,6 +7,7 @@ permissions), 130 / 143 interrupted by SIGINT / SIGTERM.
 """
 from __future__ import annotations
 
+import math
 import sys
 import traceback
 
@@ -146,8 +147,8 @@ def run_guarded(func, args, debug: bool = False) -> int:
             name = f"{exc.filename}: " if exc.filename else ""
             print(f"error: {name}{exc.strerror or exc}; an earlier complete result is kept", file=sys.stderr)
             return EXIT_OS
-        if isinstance(exc, user_error_types()):
-            print(f"error: {exc}", file=sys.stderr)
+        if isinstance(exc, user_error_types()):  # a spec with several mistakes: one line each
+            print("\n".join(f"error: {line}" for line in str(exc).splitlines() or [""]), file=sys.stderr)
             return EXIT_USER
         print(f"internal error: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''} "
               f"(dcsim --debug ... shows the traceback)", file=sys.stderr)
@@ -156,9 +157,9 @@ def run_guarded(func, args, debug: bool = False) -> int:
 
 def add_solver_options(parser):
     """--rtol, --atol, --no-compile: the same for every command that integrates."""
-    parser.add_argument("--rtol", type=positive_float("--rtol"), help="IDAS relative tolerance (default: the "
+    parser.add_argument("--rtol", type=positive_float("--rtol", below=1), help="IDAS relative tolerance (default: the "
                         "model file's run.rtol, else 1e-6)")
-    parser.add_argument("--atol", type=positive_float("--atol"), help="IDAS absolute tolerance on the scaled "
+    parser.add_argument("--atol", type=positive_float("--atol", below=1), help="IDAS absolute tolerance on the scaled "
                         "variables, x / x_nominal (default: run.atol, else 1e-6)")
     parser.add_argument("--no-compile", action="store_true", help="run the DAE functions interpreted (no C "
                         "compiler, no cache)")
@@ -198,18 +199,18 @@ def apply_solver_options(args):
     solver_from_args(args)
 
 
-def positive_float(option: str, example: str = "1e-6"):
-    """An argparse type: a finite number above 0, else one line naming the option."""
+def positive_float(option: str, example: str = "1e-6", below: float = math.inf):
+    """An argparse type: a finite number above 0 (and below `below`), else one line naming the option."""
     def parse(text):
         import argparse
-        import math
 
         try:
             value = float(text)
         except ValueError:
             value = math.nan
-        if not (value > 0 and math.isfinite(value)):
-            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number, e.g. {example}")
+        if not (0 < value < below and math.isfinite(value)):
+            limit = f" below {below:g}" if math.isfinite(below) else ""
+            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number{limit}, e.g. {example}")
         return value
     return parse
 

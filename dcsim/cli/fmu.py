@@ -20,7 +20,7 @@ def register(sub):
     f.add_argument("--tol", type=positive_float("--tol", "0.1 (%)"), default=0.1,
                    help="--check: largest deviation allowed, %% of each output's "
                    "range (default 0.1)")
-    f.add_argument("--rtol", type=positive_float("--rtol"), default=1e-6,
+    f.add_argument("--rtol", type=positive_float("--rtol", below=1), default=1e-6,
                    help="--check: relative tolerance of both integrators (CVode "
                    "for the FMU, IDAS for dcsim; absolute: rtol x each state's nominal value; default 1e-6)")
     f.add_argument("-O", dest="optimize", default="0", choices=["0", "1", "2"], help="C optimisation level "

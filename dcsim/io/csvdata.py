@@ -31,6 +31,7 @@ from dcsim.foundations.units import UnitError, display_unit, offset_aware_to_si,
 # rows x columns read at most: a 10 ms record of 20 columns over 80 minutes; held as Python strings while parsed,
 # that many cells take about 0.6 GB, so a larger (or hostile) file is refused before it is split
 MAX_CELLS = 10_000_000
+MAX_COLUMNS = 1000  # a data logger's export has tens to hundreds of channels
 
 
 class DataError(ValueError):
@@ -75,6 +76,9 @@ def read_table(path: Path, example_header: str):
         raise DataError(f"{path}: {len(lines) - n - 1} rows x {lines[n].count(',') + 1} columns, more than the "
                         f"{MAX_CELLS:,} cells dcsim reads; keep the columns used, or fewer rows")
     raw = lines[n].split(",")
+    if len(raw) > MAX_COLUMNS:
+        raise DataError(f"{path}: {len(raw):,} columns in the header (line {n + 1}), more than the {MAX_COLUMNS:,} "
+                        f"dcsim reads; keep the columns used")
     header = [parse_header(c) for c in raw]
     names = [h[0] for h in header]
     for col, (text, (name, _)) in enumerate(zip(raw, header), start=1):

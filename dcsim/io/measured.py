@@ -182,7 +182,7 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
         si = model_units[c] if model_units else _si_of(header[names.index(c)][1])
         meas[c], file_units[c] = rec.column(c, si, kind="measurement", nan_ok=allow_missing)
         units[c] = si
-    noise, source = _noise_levels(rec, t, meas, meas_spec, units)
+    noise, source = _noise_levels(rec, t, meas, meas_spec, units, spec.get("source"))
     refuse_spikes(path, header, names, body, meas, noise, source)
     return MeasuredData(path, t, inp, meas, units, file_units, noise, source, comment_text, spec, rec.notes, side)
 
@@ -329,9 +329,11 @@ def _classify_columns(rec: _Record, spec: dict, tname: str, model_units: dict | 
     return inputs, meas_spec
 
 
-def _noise_levels(rec: _Record, t, meas: dict, meas_spec: dict, units: dict):
-    """({name: noise std (SI)}, {name: 'given' | 'estimated' | 'range/100'}) of every measurement."""
+def _noise_levels(rec: _Record, t, meas: dict, meas_spec: dict, units: dict, where=None):
+    """({name: noise std (SI)}, {name: 'given' | 'estimated' | 'range/100'}) of every measurement; `where` names
+    the declarations (the sidecar, or the CSV's header block) in the error of a given noise that is no noise."""
     path = rec.path
+    where = where or path
     noise, source = {}, {}
     estimated = []
     for c, raw in meas_spec.items():
@@ -343,8 +345,11 @@ def _noise_levels(rec: _Record, t, meas: dict, meas_spec: dict, units: dict):
             try:
                 noise[c] = to_si(raw, units[c]) if not isinstance(raw, (int, float)) else float(raw)
             except UnitError as exc:
-                raise DataError(f"{path}: noise of '{c}': {exc} (expected a value in {units[c]} or a compatible "
-                                f"unit)") from None
+                raise DataError(f"{where}: measurements.{c}.noise: {exc} (expected a value in {units[c]} or a "
+                                f"compatible unit)") from None
+            if isinstance(raw, bool) or not (np.isfinite(noise[c]) and noise[c] > 0):  # never replaced silently
+                raise DataError(f"{where}: measurements.{c}.noise: {raw}: expected the sensor's standard deviation, "
+                                f"a positive value in {units[c]} (or leave it out to estimate it from the record)")
             source[c] = "given"
         if not np.isfinite(noise[c]) or noise[c] <= 0:
             rng = float(np.nanmax(meas[c]) - np.nanmin(meas[c]))

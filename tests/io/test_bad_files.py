@@ -94,6 +94,27 @@ def test_a_csv_with_more_cells_than_the_limit_is_refused_before_it_is_split(tmp_
     assert one_line(exc).startswith(f"{path}: 1 rows x 600 columns, more than the 1,000 cells")
 
 
+def test_a_csv_with_more_columns_than_the_limit_is_refused(tmp_path):
+    path = tmp_path / "wide.csv"  # 200 000 columns: every name compared with every other made diagnose hang
+    path.write_text(",".join(f"c{i} [bar]" for i in range(200_000)) + "\n" + ",".join("1" * 200_000) + "\n")
+    with pytest.raises(DataError) as exc:
+        read_measured(path, warn=False)
+    assert one_line(exc) == (f"{path}: 200,000 columns in the header (line 1), more than the 1,000 dcsim reads; "
+                             f"keep the columns used")
+
+
+@pytest.mark.parametrize("noise, expected", [
+    ("-0.02 mm", "measurements.load.x.noise: -0.02 mm: expected the sensor's standard deviation, a positive value"),
+    ("0 mm", "measurements.load.x.noise: 0 mm: expected the sensor's standard deviation"),
+    ("0.02 bar", "measurements.load.x.noise: unit 'bar' is not convertible"),
+])
+def test_a_given_noise_that_is_no_noise_names_the_sidecar(tmp_path, noise, expected):
+    csv = record(tmp_path, f"measurements: {{load.x: {{noise: {noise}}}}}\n".encode())
+    with pytest.raises(DataError) as exc:  # a negative one was silently replaced by 1 % of the range
+        read_measured(csv, warn=False)
+    assert one_line(exc).startswith(f"{tmp_path / 'rec.yaml'}: {expected}")
+
+
 def record(tmp_path, sidecar_text=None):
     csv = tmp_path / "rec.csv"
     csv.write_text("time [s],load.x [mm]\n" + "".join(f"{i * 0.01:.2f},{i}\n" for i in range(10)))

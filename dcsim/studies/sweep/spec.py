@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import re
 import statistics
 from dataclasses import dataclass, field
@@ -40,6 +41,9 @@ TOP_KEYS = ("model", "system", "cycles", "t_end", "parameters", "method", "sampl
 METHODS = ("grid", "lhs", "random")
 DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("median", "sigma")}
 _QUANTITY = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*")
+
+
+MAX_POINTS = 100_000  # simulations of one sweep: at about 1 s of CPU each, a day on two cores
 
 
 class SpecError(ValueError):
@@ -305,6 +309,11 @@ def load_spec(source) -> Spec:
             p = _parameter(str(column), entry, method, f"parameters.{column}", errors)
             if p is not None:
                 parameters.append(p)
+    size = math.prod(len(p.values) if p.kind == "values" else p.count for p in parameters) if method == "grid" \
+        else samples if isinstance(samples, int) else 0
+    if size > MAX_POINTS:
+        errors.append(f"parameters: {size:,} points, more than the {MAX_POINTS:,} a sweep runs (each is a "
+                      f"simulation); fewer values or a smaller count")
     metrics = _metrics(raw.get("metrics"), "metrics", errors)
     simulate_kw = _simulate_kw(raw, errors)
     batch = raw.get("batch")
@@ -325,6 +334,8 @@ def _simulate_kw(raw: dict, errors: list) -> dict:
         try:
             value, unit = split_quantity(raw["t_end"])
             kw["t_end"] = value * factor(unit, "s") if unit else value
+            if not (kw["t_end"] > 0 and math.isfinite(kw["t_end"])):
+                errors.append(f"t_end: {raw['t_end']}: expected a positive time, e.g. 2 s")
         except (ValueError, UnitError) as exc:
             errors.append(f"t_end: {exc}")
     tol = raw.get("tolerances") or {}
