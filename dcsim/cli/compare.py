@@ -60,6 +60,9 @@ def run_kept(folder, out: Path, run):
 
 
 def cmd_compare(args) -> int:
+    if args.factors is not None and not (args.duty and args.uncertainty):
+        raise ValueError(f"--factors {args.factors}: only with --duty and --uncertainty (the factors of the "
+                         f"uncertainty band of a duty mix)")
     solver = solver_from_args(args)
     from dcsim.solve.compiled import compile_in_background
 
@@ -116,6 +119,15 @@ def cmd_duty(args, solver) -> int:
     model = find_input(args.model, "models") if args.model else (spec.model or find_input(DEFAULT_MODEL, "models"))
     out = Path(args.out if args.out != "results/compare" else "results/duty")
     factors = [f.strip() for f in args.factors.split(",") if f.strip()] if args.factors else None
+    if factors:  # before any run: a mistyped factor would be left out of the band without a word
+        from dcsim.core.component import nearest
+        from dcsim.studies.compare.uncertainty import collect_factors
+
+        known, _ = collect_factors(model, parse_sets(args.set))
+        for name in factors:
+            if name not in known:
+                raise ValueError(f"--factors {args.factors}: no factor '{name}'{nearest(name, known)}; factors: "
+                                 f"{', '.join(sorted(known))} (dcsim params)")
     with result_folder(out, "duty.json") as folder:
         print(f"dcsim compare --duty: {spec.source} ({len(spec.entries)} cycles) on {model} -> {out}/")
         bar = TimeBar(enabled=not args.quiet)
