@@ -36,9 +36,12 @@ def cmd_fit(args) -> int:
         if min(kwargs["orders"]) < 0:
             raise ValueError(f"--orders {args.orders}: polynomial orders must be 0 or more")
     if args.kind == "check-valve" and args.p_open is not None:
-        from dcsim.foundations.units import to_si
+        from dcsim.foundations.units import UnitError, to_si
 
-        kwargs["p_open"] = to_si(args.p_open, "Pa")  # fixed, e.g. the spring setting of the data sheet
+        try:  # fixed, e.g. the spring setting of the data sheet
+            kwargs["p_open"] = to_si(args.p_open, "Pa")
+        except UnitError as exc:
+            raise ValueError(f"--p-open {args.p_open}: {exc} (a pressure, e.g. '1.5 bar')") from None
     for option, path, ours in (("--out", out, lambda head: head.startswith(b"# Fitted by dcsim")),
                                ("--plot", plot, lambda head: b"Matplotlib" in head)):  # before fitting
         check_file_target(path, option, inputs=[args.data], ours=ours)
