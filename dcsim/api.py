@@ -23,7 +23,7 @@ from dcsim.foundations.resources import find_input
 from dcsim.foundations.units import UnitError, to_display, to_si
 from dcsim.io.model_yaml import FLUID_KEYS, YamlError, build_system, mark_design, merged_model_dict, with_fluid
 from dcsim.parameters import Parameters, nearest_name, parameters_of
-from dcsim.solve.limits import check_travel
+from dcsim.solve.limits import check_start, check_travel
 from dcsim.solve.options import SolverOptions, per_variant
 from dcsim.solve.simulate import SimulationError, Simulator, SteadyStartError
 
@@ -278,6 +278,10 @@ class Model:
                                  f"Simulation.parameters, which derives what follows from it)")
             params[name] = float(value)
         opts = options if options is not None else self.solver_options(**solver_kw)
+        try:
+            check_start(self.system, dae, params, x0)
+        except ModelError as exc:
+            raise ModelError(f"{self.source}: {exc}") from None
         try:
             sol = self.simulator.run(t_end, dt, inputs, params, bool(steady), opts, x0=x0, progress=progress)
         except SteadyStartError as exc:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dcsim.core.component import walk
+from dcsim.core.component import ModelError, walk
 from dcsim.solve.simulate import SimulationError
 
 # Passing a bound by more than this fraction of the allowed range counts; far above numerical noise at a parked end
@@ -25,6 +25,34 @@ def declared_limits(system) -> list[tuple]:
         if callable(declare):
             out += [(comp, *limit) for limit in declare()]
     return out
+
+
+def check_start(system, dae, params: dict, x0: dict | None = None):
+    """A start value outside a declared travel (a load's x0 past the cylinder's stroke) is a fault of the values:
+    a ModelError before any solving (the steady-start search would fail on it with a misleading 'load cannot be
+    held'). params: {DAE parameter: SI value} of the run; x0: start values given instead."""
+    limits = declared_limits(system)
+    if not limits:
+        return
+    p = dae.p_values(params)  # the run's vector: its values and the trailing time offset
+    start = dict(zip(dae.x_names, np.asarray(dae.start_fun(p), float).ravel()))
+    start.update(x0 or {})
+    for comp, name, lower, upper, _ in limits:
+        sign, rep, seen = 1.0, name, set()
+        while rep in dae.aliases and rep not in seen:  # the rod's x is the load's state, through the connection
+            seen.add(rep)
+            factor, rep = dae.aliases[rep]
+            sign *= factor
+        if rep not in start:
+            continue
+        value = sign * start[rep]
+        lo, hi = (params.get(b, comp.values.get(b.rsplit(".", 1)[-1], np.nan)) if isinstance(b, str) else float(b)
+                  for b in (lower, upper))
+        tol = RELATIVE_TOLERANCE * max(hi - lo, 0.0)
+        if value < lo - tol or value > hi + tol:
+            raise ModelError(f"{comp.describe()}: {name} starts at {value * 1e3:.1f} mm (the start value of {rep}), "
+                             f"outside its travel {lo * 1e3:.0f} .. {hi * 1e3:.0f} mm; give a start position inside "
+                             f"the stroke")
 
 
 def check_travel(system, sol):

@@ -76,3 +76,18 @@ def test_dcsim_run_past_the_stroke_exits_3_and_keeps_the_partial_result(over, tm
     summary = json.loads((failed / "summary.json").read_text())
     assert summary["status"] == "failed" and "past the upper end" in summary["error"]
     assert 3.0 < json.loads((failed / "failure.json").read_text())["t_reached_s"] < 4.0
+
+
+@pytest.mark.parametrize("x0, where", [("900 mm", "900.0 mm"), ("-20 mm", "-20.0 mm")])
+def test_a_start_position_outside_the_stroke_is_a_fault_of_the_values_before_solving(over, x0, where):
+    """It was a steady-start failure ('the load cannot be held'), exit 3: now one line naming the cylinder, the
+    state and the stroke, a ModelError (exit 2), before IDAS runs."""
+    from dcsim.core.component import ModelError
+
+    model = load_model(ROOT / "models" / "test_rig_dc.yaml")
+    model.component("load").set("x0", x0)
+    with pytest.raises(ModelError) as err:
+        model.simulate(over)
+    assert str(err.value) == (f"{ROOT / 'models' / 'test_rig_dc.yaml'}: DifferentialCylinder 'cyl': cyl.rod.x starts "
+                              f"at {where} (the start value of load.x), outside its travel 0 .. 500 mm; give a start "
+                              f"position inside the stroke")
