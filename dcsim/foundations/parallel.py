@@ -16,6 +16,7 @@ import contextlib
 import logging
 import os
 import pickle
+import re
 import sys
 import uuid
 import warnings
@@ -45,9 +46,19 @@ def default_workers(n_tasks: int | None = None) -> int:
     return max(1, n)
 
 
+# [protocol://]host:port (host a name, an IPv4 or a [bracketed] IPv6 address), or dask's in-process inproc://...
+_ADDRESS = re.compile(r"^(([a-z0-9]+://)?(\[[0-9a-fA-F:.]+\]|[^\s:/\[\]]+):\d{1,5}|inproc://\S+)$")
+
+
 def scheduler_address(explicit: str | None = None) -> str | None:
-    """The scheduler to submit to: the one given, else $DCSIM_SCHEDULER, else None (an embedded LocalCluster)."""
-    return explicit or os.environ.get(SCHEDULER_ENV) or None
+    """The scheduler to submit to: the one given, else $DCSIM_SCHEDULER, else None (an embedded LocalCluster);
+    an address that is not [protocol://]host:port is a ValueError naming where it came from."""
+    address = explicit or os.environ.get(SCHEDULER_ENV) or None
+    if address is not None and not _ADDRESS.match(address):
+        where = "--scheduler" if explicit else f"${SCHEDULER_ENV}="
+        raise ValueError(f"{where}{'' if where.endswith('=') else ' '}{address}: expected a scheduler address "
+                         f"[protocol://]host:port, e.g. tcp://10.0.0.5:8786")
+    return address
 
 
 def load_security(path):
