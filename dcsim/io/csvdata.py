@@ -76,6 +76,10 @@ def read_table(path: Path, example_header: str):
         raise DataError(f"{path}: {len(lines) - n - 1} rows x {lines[n].count(',') + 1} columns, more than the "
                         f"{MAX_CELLS:,} cells dcsim reads; keep the columns used, or fewer rows")
     raw = lines[n].split(",")
+    if len(raw) == 1 and (";" in lines[n] or "\t" in lines[n]):  # a spreadsheet's export in a comma-decimal locale
+        sep = "';'" if ";" in lines[n] else "tab"
+        raise DataError(f"{path}: line {n + 1}: the header is separated by {sep}, not ','; save the file as "
+                        f"comma-separated values with '.' decimals (e.g. '{example_header}')")
     if len(raw) > MAX_COLUMNS:
         raise DataError(f"{path}: {len(raw):,} columns in the header (line {n + 1}), more than the {MAX_COLUMNS:,} "
                         f"dcsim reads; keep the columns used")

@@ -74,6 +74,7 @@ def test_a_byte_order_mark_is_not_part_of_the_first_column(tmp_path):
     ("dp [bar],dp [psi]", "column 'dp' appears more than once in the header (line 2)"),
     ("dp [bar], [L/min]", "line 2, column 2 of the header has no name"),
     ("dp [bar,Q [L/min]", "line 2, column 1 of the header 'dp [bar' is not 'name [unit]'"),
+    ("dp [bar];Q [L/min]", "line 2: the header is separated by ';', not ','"),
 ])
 def test_csv_header_faults_name_the_column(tmp_path, header, expected):
     path = tmp_path / "map.csv"
