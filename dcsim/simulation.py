@@ -17,9 +17,13 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
+import numbers
 from collections import OrderedDict
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
+
+import numpy as np
 
 from dcsim.api import Model, load_model
 from dcsim.core.component import ModelError
@@ -55,6 +59,31 @@ class Solver:
     polish_outputs: bool | None = None
     quadratures: bool | None = None
     steady_start: bool | None = None
+
+    def __post_init__(self):
+        """Each setting of its kind (a recipe or a script may carry any value): a ValueError naming it, not an
+        integrator that fails at t = 0."""
+        def bad(name, expected):
+            raise ValueError(f"Solver {name}={getattr(self, name)!r}: expected {expected}")
+
+        for name in ("rtol", "atol"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 < v < 1):
+                bad(name, "a number between 0 and 1, e.g. 1e-6")
+        v = self.max_step
+        if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 <= v < math.inf):
+            bad("max_step", "a time in s >= 0 (0: IDAS chooses)")
+        for name in ("chunk", "max_num_steps"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 1):
+                bad(name, "a whole number >= 1")
+        for name in ("algebraic_error_test", "compile", "polish_outputs", "quadratures", "steady_start"):
+            v = getattr(self, name)
+            if v is not None and not isinstance(v, (bool, np.bool_)) and not (name == "algebraic_error_test" and
+                                                                   isinstance(v, dict)):
+                bad(name, "true or false")
+        if self.inputs is not None and self.inputs not in ("spline", "linear"):
+            bad("inputs", "'spline' or 'linear'")
 
     def options(self, model: Model) -> SolverOptions:
         """The SolverOptions of a run of `model`; compile as this process will do it (recorded in the recipe)."""
@@ -163,10 +192,22 @@ class Recipe:
                              f"parameters.json beside a run's summary.json)")
         if d.get("format", 1) != RECIPE_FORMAT:
             raise ModelError(f"{where}: format {d.get('format')}: this dcsim reads format {RECIPE_FORMAT}")
+        for key in ("set", "solver", "x0", "versions", "parameters"):
+            if d.get(key) is not None and not isinstance(d[key], dict):
+                raise ModelError(f"{where}: {key}: expected a mapping, got {type(d[key]).__name__}")
+        for key in ("model", "system", "cycle"):
+            if d.get(key) is not None and not isinstance(d[key], str):
+                raise ModelError(f"{where}: {key}: expected text, got {type(d[key]).__name__}")
+        for key in ("t_end", "dt"):
+            v = d.get(key)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 < v < math.inf):
+                raise ModelError(f"{where}: {key}: {v!r}: expected a positive time in s (or null: the cycle's)")
         try:
             solver = Solver(**(d.get("solver") or {}))
-        except TypeError as exc:
+        except (TypeError, ValueError) as exc:
             raise ModelError(f"{where}: solver: {exc}") from None
+        if any(not isinstance(v, dict) for v in (d.get("parameters") or {}).values()):
+            raise ModelError(f"{where}: parameters: expected a mapping name -> {{value, unit, source, ...}}")
         table = tuple({"name": k, **v} for k, v in (d.get("parameters") or {}).items())
         return cls(d["model"], d.get("system"), tuple((d.get("set") or {}).items()), d.get("cycle"), solver,
                    d.get("t_end"), d.get("dt"), tuple((d.get("x0") or {}).items()), d.get("model_sha256", ""),
@@ -371,7 +412,10 @@ class Simulation:
         model = built_model(recipe.model, recipe.system)
         sim = cls(model, None, recipe.cycle, recipe.solver, t_end=recipe.t_end, dt=recipe.dt, x0=dict(recipe.x0))
         if recipe.changes:
-            sim.parameters.update(dict(recipe.changes), source="set: recipe")
+            try:
+                sim.parameters.update(dict(recipe.changes), source="set: recipe")
+            except ModelError as exc:
+                raise ModelError(f"set: {exc}") from None  # the caller names the recipe's file
         return sim
 
     def __repr__(self) -> str:

@@ -39,7 +39,10 @@ def simulation_from_args(args):
         if args.model or args.system:
             raise ModelError("--recipe: the recipe names the model and its system; give no MODEL or --system")
         recipe = Recipe.read(args.recipe)
-        sim = Simulation.from_recipe(recipe)
+        try:
+            sim = Simulation.from_recipe(recipe)
+        except ModelError as exc:
+            raise ModelError(f"--recipe {args.recipe}: {exc}") from None
         sim.solver = replace(recipe.solver, **solver_from_args(args).to_dict())
     elif not args.model:
         raise ModelError("dcsim run: give a MODEL (a YAML file or a shipped model's name) or --recipe "

@@ -18,6 +18,7 @@ import casadi as cs
 import numpy as np
 
 from dcsim.core.assembly import DAE
+from dcsim.core.component import ModelError, nearest
 from dcsim.foundations import interrupts
 from dcsim.foundations.blas import one_blas_thread
 from dcsim.solve import compiled, failure
@@ -76,6 +77,9 @@ class Simulator:
         dae = self.dae
         x_si = np.array(dae.start_fun(p)).ravel()
         for name, value in (x0 or {}).items():
+            if name not in dae.x_names:
+                raise ModelError(f"x0: '{name}' is no state of {dae.name}{nearest(name, dae.x_names)}; states: "
+                                 f"{', '.join(dae.x_names[:12])}{', ...' if len(dae.x_names) > 12 else ''}")
             x_si[dae.x_names.index(name)] = value
         xs = x_si / dae.x_nom
         zs_guess = self.initial.guess()
