@@ -183,7 +183,11 @@ class Component:
         if key not in self.params:
             raise ModelError(f"{type(self).__name__} '{self.name}': cannot mark unknown parameter '{key}' as "
                              f"design{nearest(key, self.params)}")
-        self.design[key] = (self.convert(key, lower), self.convert(key, upper))
+        lo, hi = self.convert(key, lower), self.convert(key, upper)
+        if not lo < hi:
+            raise ModelError(f"{type(self).__name__} '{self.name}': design bounds of '{key}' [{lower}, {upper}]: "
+                             f"expected [lower, upper] with lower < upper")
+        self.design[key] = (lo, hi)
 
     # ------------------------------------------------------------ hierarchy
     @property

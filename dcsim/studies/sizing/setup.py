@@ -93,13 +93,51 @@ class SizingSetup:
                 raise ModelError(f"{model.source}: sizing.losses: no losses booked by '{o}'{nearest(o, owners)}")
         if raw["method"] not in METHODS:
             raise ModelError(f"{model.source}: sizing.method: '{raw['method']}' is not one of {list(METHODS)}")
-        dt = to_si(raw["mesh_dt"], "s") if raw["mesh_dt"] is not None else None
+        where = f"{model.source}: sizing"
+        try:
+            model.component(raw["accumulator"])
+        except ModelError:
+            raise ModelError(f"{where}.accumulator: no component '{raw['accumulator']}' in the model"
+                             f"{nearest(str(raw['accumulator']), model.system.children)}") from None
+        dt = quantity(raw, "mesh_dt", "s", where, lower=0.0) if raw["mesh_dt"] is not None else None
+        p_min, p_max = (quantity(raw, k, "Pa", where, lower=0.0) for k in ("p_min", "p_max"))
+        if not p_min < p_max:
+            raise ModelError(f"{where}: p_min = {raw['p_min']} is not below p_max = {raw['p_max']} (the band the "
+                             f"line pressure must stay in)")
+        if not isinstance(raw["weights"], list) or not raw["weights"]:
+            raise ModelError(f"{where}.weights: expected a list of weights in J per litre, e.g. [0, 200, 1000]")
+        weights = [quantity({"weights": w}, "weights", "J/L", where, lower=0.0, strict=False) for w in raw["weights"]]
+        r_max = quantity(raw, "compression_ratio_max", "1", where, lower=1.0)
+        counts = {k: whole(raw, k, where) for k in ("degree", "max_iter", "outer_max")}
         source = list(raw["source"] or dict.fromkeys([raw["accumulator"], *raw["losses"]]))
-        return cls(raw["line_pressure"], raw["accumulator"], list(raw["losses"]), to_si(raw["p_min"], "Pa"),
-                   to_si(raw["p_max"], "Pa"), float(raw["compression_ratio_max"]),
-                   [float(to_si(w, "J/L")) if isinstance(w, str) else float(w) for w in raw["weights"]], dt,
-                   int(raw["degree"]), int(raw["max_iter"]), design, raw["method"], source,
-                   raw["line_port"] or f"{raw['accumulator']}.A", int(raw["outer_max"]), float(raw["outer_tol"]))
+        return cls(raw["line_pressure"], raw["accumulator"], list(raw["losses"]), p_min, p_max, r_max, weights, dt,
+                   counts["degree"], counts["max_iter"], design, raw["method"], source,
+                   raw["line_port"] or f"{raw['accumulator']}.A", counts["outer_max"],
+                   quantity(raw, "outer_tol", "1", where, lower=0.0))
+
+
+def quantity(raw: dict, key: str, unit: str, where: str, lower: float, strict: bool = True) -> float:
+    """raw[key] in SI (a number or 'number unit'), finite and above `lower` (at least, when not `strict`)."""
+    import math
+
+    from dcsim.foundations.units import UnitError
+
+    value = raw[key]
+    try:
+        si = float(to_si(value, unit)) if not isinstance(value, bool) else math.nan
+    except (UnitError, TypeError, ValueError) as exc:
+        raise ModelError(f"{where}.{key}: {exc}") from None
+    if not (math.isfinite(si) and (si > lower if strict else si >= lower)):
+        raise ModelError(f"{where}.{key}: {value}: expected a value {'above' if strict else 'of at least'} "
+                         f"{lower:g}{'' if unit == '1' else ' ' + unit}")
+    return si
+
+
+def whole(raw: dict, key: str, where: str) -> int:
+    value = raw[key]
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ModelError(f"{where}.{key}: {value!r}: expected a whole number >= 1")
+    return value
 
 
 def cycle_name(cycle) -> str:
