@@ -230,9 +230,17 @@ class Model:
         """The inputs a cycle may leave out (held at 0): the model file's run.default_inputs, checked."""
         return default_inputs(self.run_settings, self.variant, self.dae.u_names, self.source)
 
+    def component_values(self) -> dict:
+        """{DAE parameter: SI value} as the components hold them (a run's parameter_values go above)."""
+        return {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in self.dae.p}
+
     def check(self) -> dict:
         dae = self.dae
         self.default_inputs()  # names that are no input of the model are a fault `dcsim check` reports
+        try:
+            check_start(self.system, dae, self.component_values())
+        except ModelError as exc:
+            raise ModelError(f"{self.source}: {exc}") from None
         return {**dae.report, "model": self.source,
                 "nominal_scales": {d.name: [d.nominal, d.unit] for d in dae.x + dae.z}}
 
@@ -270,7 +278,7 @@ class Model:
         t_end = t_end if t_end is not None else (cycle.duration if cycle else 1.0)
         dt = dt if dt is not None else (cycle.dt if cycle else 0.01)
         steady = self.run_settings.get("steady_start", True) if steady_start is None else steady_start
-        params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
+        params = self.component_values()
         for name, value in (parameter_values or {}).items():
             if name not in params:  # a value that would change nothing is an error, not ignored
                 raise ModelError(f"{self.source}: parameter_values: '{name}' is no DAE parameter of this model"
