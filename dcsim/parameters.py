@@ -67,6 +67,8 @@ class Parameters:
         self.links = {k: tuple(v) for k, v in (links or {}).items()}
         self.where = where
         self._changes: dict[str, object] = {}
+        # component path -> its check_values (values valid alone, impossible together: a rod wider than its bore)
+        self.checks: dict = {}
 
     # ------------------------------------------------------------------------------------------- reading
     def __getitem__(self, name: str):
@@ -115,10 +117,21 @@ class Parameters:
         convert and options outside their choices are one ModelError each. Linked names follow."""
         for name, raw in dict(values).items():
             si = self.convert(name, raw)
+            self._check_together(name, si, raw)
             for target in (name, *self.links.get(name, ())):
                 if target in self._entries:
                     self._set(target, si, source)
         return self
+
+    def _check_together(self, name: str, value, raw):
+        comp, _, key = name.rpartition(".")
+        check = self.checks.get(comp)
+        if check is not None:
+            values = {k.rpartition(".")[2]: e.value for k, e in self._entries.items() if k.rpartition(".")[0] == comp}
+            try:
+                check({**values, key: value})
+            except ModelError as exc:
+                raise ModelError(f"{name}={raw}: {exc}") from None
 
     def _set(self, name: str, value, source: str):
         e = self._entries[name]
@@ -154,6 +167,7 @@ class Parameters:
     def copy(self) -> Parameters:
         new = Parameters(dict(self._entries), self.links, self.where)
         new._changes = dict(self._changes)
+        new.checks = dict(self.checks)
         return new
 
     # ------------------------------------------------------------------------------------------- tables
@@ -239,7 +253,7 @@ def nearest_name(key: str, names) -> str:
 def parameters_of(model) -> Parameters:
     """The Parameters of a loaded dcsim.api.Model: every name Model.set takes, the fluid's entries, sources from
     the model file (the table of dcsim/machines/params.py), structural flags from the built equations."""
-    from dcsim.core.component import walk
+    from dcsim.core.component import Component, walk
     from dcsim.machines.params import ParameterGroup, parameter_table
 
     rows = {r["name"]: r for r in parameter_table(model)}
@@ -272,4 +286,7 @@ def parameters_of(model) -> Parameters:
             entries.append(Entry(f"fluid.{key}", float(getattr(fluid, key)), unit, FLUID_DOCS[key], text, rng,
                                  structural=True, kind="fluid", origin=f"fluid.{key}", positive=True))
     links = machine.parameter_links(model.variant) if machine is not None else {}
-    return Parameters(entries, links, model.source)
+    out = Parameters(entries, links, model.source)
+    out.checks = {comp.path: comp.check_values for comp in walk(model.system)
+                  if comp.path and type(comp).check_values is not Component.check_values}
+    return out

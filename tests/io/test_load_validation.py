@@ -104,6 +104,17 @@ def test_a_rod_set_wider_than_its_bore_is_refused():
     assert cyl.value("d_R") == 0.05  # the refused value was not kept
 
 
+def test_a_rod_wider_than_its_bore_through_set_is_refused_too(tmp_path):
+    from dcsim.api import Model
+
+    params = Model.load(model_file(tmp_path)).default_parameters()
+    with pytest.raises(ModelError, match=r"cyl.d_R=100 mm: DifferentialCylinder 'cyl': rod d_R = 100 mm is not "
+                                         r"smaller than the bore d_K = 80 mm"):
+        params.update({"cyl.d_R": "100 mm"})
+    params.update({"cyl.d_K": "110 mm"}).update({"cyl.d_R": "100 mm"})  # a wider bore first: both fine
+    assert params["cyl.d_R"] == pytest.approx(0.1)
+
+
 @pytest.mark.parametrize("dt", ["1e-12 s", "1 us"])
 def test_a_cycle_of_more_output_steps_than_memory_holds_is_refused(tmp_path, dt):
     path = tmp_path / "c.yaml"
