@@ -133,6 +133,13 @@ SIGNAL_KEYS = {
     "table": {"time", "values"},
     "sum": {"terms"},
 }
+REQUIRED_KEYS = {"constant": ("value",), "sine": ("amplitude", "frequency"), "ramp": ("to",),
+                 "table": ("time", "values"), "sum": ("terms",)}
+EXAMPLES = {"constant": "{type: constant, value: 30 kN}",
+            "sine": "{type: sine, offset: 250 mm, amplitude: 100 mm, frequency: 0.15 Hz}",
+            "ramp": "{type: ramp, from: 0 mm, to: 200 mm, start: 1 s, duration: 2 s}",
+            "table": "{type: table, time: [0 s, 2 s], values: [0 kN, 5 kN]}",
+            "sum": "{type: sum, terms: [...]}"}
 
 
 def parse_signal(raw, unit: str, where: str, resolve=None) -> Signal:
@@ -164,6 +171,10 @@ def parse_signal(raw, unit: str, where: str, resolve=None) -> Signal:
         key = sorted(extra)[0]
         raise ModelError(f"{where}.{key}: unknown key for a {kind} signal{nearest(key, SIGNAL_KEYS[kind])}; "
                          f"valid: {', '.join(sorted(SIGNAL_KEYS[kind]))}")
+    missing = [key for key in REQUIRED_KEYS.get(kind, ()) if key not in raw]
+    if missing:  # a sine without a frequency or a constant without its value would be 0 without a word
+        raise ModelError(f"{where}: a {kind} signal needs {' and '.join(repr(k) for k in missing)} (e.g. "
+                         f"{EXAMPLES[kind]})")
     if kind == "constant":
         return Constant(q(raw.get("value", 0), unit, "value"))
     if kind == "sine":

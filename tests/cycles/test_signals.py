@@ -58,7 +58,10 @@ def test_table_interpolates_and_holds_outside():
     ({"type": "sinus"}, "type"),
     ({"type": "sine", "amplitde": 1}, "amplitde"),
     ({"type": "table", "time": ["0 s", "0 s"], "values": [1, 2]}, "time"),
-    ({"type": "ramp", "from": "2 m"}, "from"),
+    ({"type": "ramp", "from": "2 m", "to": "3 Pa"}, "from"),
+    ({"type": "constant"}, r"p: a constant signal needs 'value'"),  # was 0 without a word
+    ({"type": "sine", "amplitude": "2 bar"}, r"p: a sine signal needs 'frequency'"),
+    ({"type": "ramp", "from": "2 bar"}, r"p: a ramp signal needs 'to'"),
 ])
 def test_bad_signal_entries_name_the_key(raw, key):
     with pytest.raises(ModelError, match=key):
