@@ -313,7 +313,7 @@ def load_spec(source) -> Spec:
         else samples if isinstance(samples, int) else 0
     if size > MAX_POINTS:
         errors.append(f"parameters: {size:,} points, more than the {MAX_POINTS:,} a sweep runs (each is a "
-                      f"simulation); fewer values or a smaller count")
+                      f"simulation); fewer values, a smaller count or fewer samples")
     metrics = _metrics(raw.get("metrics"), "metrics", errors)
     simulate_kw = _simulate_kw(raw, errors)
     batch = raw.get("batch")

@@ -100,3 +100,26 @@ def test_expressions_evaluate_like_numpy():
         Expression("__import__('os')")
     with pytest.raises(ValueError, match="not allowed"):
         Expression("cyl.rod.x[0]")
+
+
+@pytest.mark.parametrize("change, expected", [
+    ({"t_end": "-2 s"}, "sweep spec: t_end: -2 s: expected a positive time"),  # every point failed on it
+    ({"parameters": {"load.m": {"range": ["800 kg", "1500 kg"], "count": 100_000_000}}},
+     "sweep spec: parameters: 100,000,000 points, more than the 100,000 a sweep runs"),  # was a MemoryError
+    ({"method": "lhs", "samples": 200_000}, "sweep spec: parameters: 200,000 points, more than the 100,000"),
+])
+def test_a_sweep_too_large_or_with_a_negative_end_is_refused_at_once(change, expected):
+    with pytest.raises(SpecError) as err:
+        load_spec(spec(**change))
+    assert any(line.startswith(expected) for line in str(err.value).splitlines()), str(err.value)
+
+
+def test_a_scheduler_address_that_is_no_address_names_where_it_came_from(monkeypatch):
+    from dcsim.foundations.parallel import SCHEDULER_ENV, scheduler_address
+
+    assert scheduler_address("tls://[::1]:8786") == "tls://[::1]:8786"
+    with pytest.raises(ValueError, match=r"^--scheduler notaurl: expected a scheduler address \[protocol://\]host:"):
+        scheduler_address("notaurl")  # was dask's 'missing port number in address'
+    monkeypatch.setenv(SCHEDULER_ENV, "tcp://host")
+    with pytest.raises(ValueError, match=r"^\$DCSIM_SCHEDULER=tcp://host: expected"):
+        scheduler_address()
