@@ -146,3 +146,19 @@ def test_a_sidecar_the_user_named_must_exist(tmp_path):
     with pytest.raises(DataError) as exc:
         read_measured(csv, sidecar=tmp_path / "typo.yaml", warn=False)
     assert one_line(exc) == f"{tmp_path / 'typo.yaml'}: sidecar not found (given for {csv})"
+
+
+def test_polynomial_orders_beyond_the_data_are_refused_before_any_array_is_made(tmp_path):
+    """orders 10000,10000,10000 stand for 1e12 coefficients: refused from the counts alone (it allocated
+    gigabytes first at orders 50), naming the temperature, the points and the orders."""
+    import shutil
+
+    from dcsim.foundations.resources import shipped_root
+    from dcsim.studies.fitting.files import fit_pump_file
+
+    csv = tmp_path / "map.csv"
+    shutil.copyfile(shipped_root() / "data" / "pump_map_10cc.csv", csv)
+    with pytest.raises(DataError) as exc:
+        fit_pump_file(csv, tmp_path / "fit.yaml", orders=(10_000, 10_000, 10_000))
+    assert one_line(exc).startswith(f"{csv}: at T = 40.0 degC: 360 points for 1000300030001 coefficients of orders "
+                                    f"(q, r, s) = (10000, 10000, 10000)")

@@ -23,6 +23,10 @@ def fit_pump_map(eps, omega, dp, T, Q_S_meas, M_S_meas, orders=(3, 2, 2), temper
     nominal, group = group_by_temperature(T, temperatures)
     shape = tuple(n + 1 for n in orders)
     n_coef = int(np.prod(shape))
+    for m, T_m in enumerate(nominal):  # before any array of that shape: orders of 50 would make gigabytes
+        if np.sum(group == m) < n_coef:
+            raise DataError(f"at T = {T_m - 273.15:.1f} degC: {np.sum(group == m)} points for {n_coef} coefficients "
+                            f"of orders (q, r, s) = {tuple(orders)}; lower the orders or add measurements")
     lmap = PumpLossMap(V_max=V_max, omega_ref=omega_ref or float(np.max(omega)),
                        dp_ref=dp_ref or float(np.max(np.abs(dp))), temperatures=nominal,
                        K_Q=np.zeros((len(nominal),) + shape), K_M=np.zeros((len(nominal),) + shape),
@@ -31,9 +35,6 @@ def fit_pump_map(eps, omega, dp, T, Q_S_meas, M_S_meas, orders=(3, 2, 2), temper
     for m, T_m in enumerate(nominal):
         sel = group == m
         where = f"at T = {T_m - 273.15:.1f} degC"
-        if sel.sum() < n_coef:
-            raise DataError(f"{where}: {sel.sum()} points for {n_coef} coefficients of orders (q, r, s) = "
-                            f"{tuple(orders)}; lower the orders or add measurements")
         for K, y, ref in ((lmap.K_Q, Q, lmap.Q_ref), (lmap.K_M, M, lmap.M_ref)):
             coef, _, rank, _ = np.linalg.lstsq(A[sel], y[sel] / ref, rcond=None)
             if rank < n_coef:
