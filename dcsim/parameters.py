@@ -115,23 +115,27 @@ class Parameters:
     def update(self, values: dict, source: str = "set: Parameters.update / --set") -> Parameters:
         """Set values (SI numbers or unit strings; an option by its name). Unknown names, units that do not
         convert and options outside their choices are one ModelError each. Linked names follow."""
-        for name, raw in dict(values).items():
-            si = self.convert(name, raw)
-            self._check_together(name, si, raw)
+        converted = {name: (self.convert(name, raw), raw) for name, raw in dict(values).items()}
+        self._check_together(converted)  # all of them at once: a smaller bore with a smaller rod is fine
+        for name, (si, _) in converted.items():
             for target in (name, *self.links.get(name, ())):
                 if target in self._entries:
                     self._set(target, si, source)
         return self
 
-    def _check_together(self, name: str, value, raw):
-        comp, _, key = name.rpartition(".")
-        check = self.checks.get(comp)
-        if check is not None:
-            values = {k.rpartition(".")[2]: e.value for k, e in self._entries.items() if k.rpartition(".")[0] == comp}
+    def _check_together(self, converted: dict):
+        """The components' check_values on their values as this update leaves them."""
+        def of(name):
+            return name.rpartition(".")[0]
+
+        for comp in {of(name) for name in converted} & set(self.checks):
+            values = {k.rpartition(".")[2]: e.value for k, e in self._entries.items() if of(k) == comp}
+            values.update({k.rpartition(".")[2]: si for k, (si, _) in converted.items() if of(k) == comp})
             try:
-                check({**values, key: value})
+                self.checks[comp](values)
             except ModelError as exc:
-                raise ModelError(f"{name}={raw}: {exc}") from None
+                given = ", ".join(f"{k}={raw}" for k, (_, raw) in converted.items() if of(k) == comp)
+                raise ModelError(f"{given}: {exc}") from None
 
     def _set(self, name: str, value, source: str):
         e = self._entries[name]

@@ -113,6 +113,8 @@ def test_a_rod_wider_than_its_bore_through_set_is_refused_too(tmp_path):
         params.update({"cyl.d_R": "100 mm"})
     params.update({"cyl.d_K": "110 mm"}).update({"cyl.d_R": "100 mm"})  # a wider bore first: both fine
     assert params["cyl.d_R"] == pytest.approx(0.1)
+    params.update({"cyl.d_K": "60 mm", "cyl.d_R": "40 mm"})  # checked together, whatever their order
+    assert (params["cyl.d_K"], params["cyl.d_R"]) == pytest.approx((0.06, 0.04))
 
 
 @pytest.mark.parametrize("dt", ["1e-12 s", "1 us"])
