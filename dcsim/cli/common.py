@@ -19,7 +19,7 @@ def parse_sets(items) -> dict:
     import yaml  # the commands' modules stay light until a command runs (dcsim --help)
 
     from dcsim.core.component import ModelError
-    from dcsim.foundations.yamlfile import safe_load
+    from dcsim.foundations.yamlfile import safe_load, yaml_problem
 
     out = {}
     for item in items or []:
@@ -31,7 +31,7 @@ def parse_sets(items) -> dict:
         try:
             parsed = safe_load(value) if value.strip() else value
         except (yaml.YAMLError, RecursionError) as exc:
-            raise ModelError(f"--set {item[:80]}: the value is not valid YAML ({' '.join(str(exc).split())[:120]}); "
+            raise ModelError(f"--set {item[:80]}: the value is not valid YAML{yaml_problem(exc, value)[:120]}; "
                              f"quote it for the shell, e.g. --set '{key.strip()}=90 mm'") from None
         if isinstance(parsed, (dict, list)):
             raise ModelError(f"--set {item}: expected one value (a number or 'number unit'), got a "
