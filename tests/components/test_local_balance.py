@@ -26,6 +26,8 @@ from dcsim.io.mechanics import load_mechanics
 # options a type cannot be built without; files an option choice needs (a loss map, a fitted characteristic)
 REQUIRED_OPTIONS = {"PlanarLinkage": {"mechanics": load_mechanics(shipped("models/excavator_mechanics.yaml"))},
                     "ServoPumpUnit": {"pump": {"V_max": 1e-6}}}
+# values each valid alone that are not valid together at 1 (a rod as wide as its bore leaves no annulus)
+TOGETHER = {"DifferentialCylinder": {"d_R": 0.5}}
 DATA_FILES = {"loss_map": str(shipped("data/pump_map_10cc.yaml")), "data": str(shipped("data/check_valve_NG10.yaml"))}
 
 
@@ -41,7 +43,7 @@ def _required_params(cls) -> dict:
 
 def _variants():
     for type_name, cls in sorted(COMPONENT_TYPES.items()):
-        base = {**_required_params(cls), **REQUIRED_OPTIONS.get(type_name, {}),
+        base = {**_required_params(cls), **TOGETHER.get(type_name, {}), **REQUIRED_OPTIONS.get(type_name, {}),
                 **{k: v for k, v in DATA_FILES.items() if k in cls.options}}
         yield pytest.param(cls, base, id=f"{type_name}-defaults")
         for opt, decl in cls.options.items():
