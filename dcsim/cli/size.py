@@ -46,6 +46,8 @@ def cmd_size(args) -> int:
     model = model_of(sim)  # the model file with every --set value, for the sizing to change its design on
     out = Path(args.out or Path("results") / f"{model.name}_sizing")
     weights = parse_list(args.weights, "--weights") if args.weights else None
+    if weights and not all(0 <= w < float("inf") for w in weights):  # NaN fails too
+        raise ValueError(f"--weights {args.weights}: expected weights of 0 or more, in J per litre of accumulator")
     with result_folder(out, "sizing.json") as folder:  # --out checked and locked before solving
         print(f"dcsim size: {args.model} on {', '.join(args.cycle or ['the model cycle'])} -> {out}/")
         sim.recipe().write(folder.path / "parameters.json")  # the model the sizing started from

@@ -43,6 +43,12 @@ def test_an_option_out_of_range_is_one_line_naming_it(argv, expected, capsys):
     assert last_line(capsys).startswith(expected)
 
 
+def test_negative_sizing_weights_are_refused_before_any_sizing(tmp_path, capsys):
+    assert main(["size", "sizing_rig", "--weights=-1,5", "--out", str(tmp_path / "never")]) == 2
+    assert last_line(capsys) == "error: --weights -1,5: expected weights of 0 or more, in J per litre of accumulator"
+    assert not (tmp_path / "never").exists()
+
+
 def data_copy(tmp_path):
     csv = tmp_path / "pump_map.csv"
     shutil.copyfile(shipped_root() / "data" / "pump_map_10cc.csv", csv)
