@@ -203,7 +203,7 @@ def _parameter(column: str, entry, method: str, where: str, errors: list) -> Par
                 errors.append(f"{where}.count: a range on a grid needs a whole number of points >= 1")
                 return None
             p.count = count
-        elif "count" in entry:
+        elif "count" in entry and method in METHODS:  # an unknown method is its own error, not this one
             errors.append(f"{where}.count: only for method grid (lhs and random sample the range uniformly)")
     else:
         p.distribution = entry["distribution"]
