@@ -314,13 +314,15 @@ def load_spec(source) -> Spec:
     if size > MAX_POINTS:
         errors.append(f"parameters: {size:,} points, more than the {MAX_POINTS:,} a sweep runs (each is a "
                       f"simulation); fewer values, a smaller count or fewer samples")
+    before = len(errors)
     metrics = _metrics(raw.get("metrics"), "metrics", errors)
+    metrics_ok = len(errors) == before  # else plot.color below would repeat the metrics' mistake
     simulate_kw = _simulate_kw(raw, errors)
     batch = raw.get("batch")
     if batch is not None and (not isinstance(batch, int) or isinstance(batch, bool) or batch < 1):
         errors.append("batch: expected a whole number of points per task >= 1")
     color = (raw.get("plot") or {}).get("color") if isinstance(raw.get("plot"), dict) else None
-    if color is not None and color not in metrics:
+    if color is not None and color not in metrics and metrics_ok:
         errors.append(f"plot.color: {color!r} is not one of the metrics ({', '.join(metrics)})")
     if errors:
         raise SpecError("\n".join(f"{label}: {e}" for e in errors))

@@ -123,3 +123,15 @@ def test_a_scheduler_address_that_is_no_address_names_where_it_came_from(monkeyp
     monkeypatch.setenv(SCHEDULER_ENV, "tcp://host")
     with pytest.raises(ValueError, match=r"^\$DCSIM_SCHEDULER=tcp://host: expected"):
         scheduler_address()
+
+
+@pytest.mark.parametrize("change, only", [
+    ({"method": "gird", "parameters": {"load.m": {"range": ["800 kg", "1500 kg"], "count": 3}}},
+     "sweep spec: method: 'gird' is not one of grid, lhs, random"),
+    ({"metrics": ["E_los_J"], "plot": {"color": "E_loss_J"}}, "sweep spec: metrics.E_los_J: "),
+])
+def test_one_mistake_gives_one_line_not_its_consequences(change, only):
+    with pytest.raises(SpecError) as err:
+        load_spec(spec(**change))
+    lines = str(err.value).splitlines()
+    assert len(lines) == 1 and lines[0].startswith(only), lines
