@@ -23,12 +23,42 @@ from dcsim.foundations.resources import find_input
 from dcsim.foundations.units import UnitError, to_display, to_si
 from dcsim.io.model_yaml import FLUID_KEYS, YamlError, build_system, mark_design, merged_model_dict, with_fluid
 from dcsim.parameters import Parameters, nearest_name, parameters_of
-from dcsim.solve.limits import check_travel
+from dcsim.solve.limits import check_start, check_travel
 from dcsim.solve.options import SolverOptions, per_variant
 from dcsim.solve.simulate import SimulationError, Simulator, SteadyStartError
 
 RUN_KEYS = {"cycle": None, "rtol": "1", "atol": "1", "steady_start": None, "chunk": None, "max_step": "s",
             "algebraic_error_test": None, "default_inputs": None}
+
+
+def check_run_settings(run: dict, path) -> None:
+    """The model file's run: values, each of its kind, so that a typo is one line here and not a solver that fails
+    at t = 0 (a negative rtol) or a Python error (rtol: abc)."""
+    import math
+
+    for key in ("rtol", "atol"):
+        if key in run:
+            value = run[key]
+            try:
+                number = float(value) if not isinstance(value, bool) else math.nan
+            except (TypeError, ValueError):
+                number = math.nan
+            if not (0 < number < 1):
+                raise YamlError(f"{path}: run.{key}: {value}: expected a number between 0 and 1, e.g. 1e-6")
+    if "chunk" in run and (isinstance(run["chunk"], bool) or not isinstance(run["chunk"], int) or run["chunk"] < 1):
+        raise YamlError(f"{path}: run.chunk: {run['chunk']!r}: expected a whole number of output steps >= 1")
+    if "max_step" in run:
+        try:
+            step = to_si(run["max_step"], "s")
+        except (UnitError, TypeError, ValueError) as exc:
+            raise YamlError(f"{path}: run.max_step: {exc}") from None
+        if not (step > 0 and math.isfinite(step)):
+            raise YamlError(f"{path}: run.max_step: {run['max_step']!r}: expected a positive time, e.g. 10 ms")
+    if "steady_start" in run and not isinstance(run["steady_start"], bool):
+        raise YamlError(f"{path}: run.steady_start: {run['steady_start']!r}: expected true or false")
+    if "cycle" in run and not isinstance(run["cycle"], str):
+        raise YamlError(f"{path}: run.cycle: expected the path of a cycle YAML file, got "
+                        f"{type(run['cycle']).__name__}")
 
 
 class Model:
@@ -68,9 +98,12 @@ class Model:
             check_overrides(data, path, overrides)
             built = build_system(data, path, overrides)
         run = data.get("run") or {}
+        if not isinstance(run, dict):
+            raise YamlError(f"{path}: run: expected a mapping of {', '.join(RUN_KEYS)}, got {type(run).__name__}")
         for key in run:
             if key not in RUN_KEYS:
                 raise YamlError(f"{path}: run.{key}: unknown key; valid: {', '.join(RUN_KEYS)}")
+        check_run_settings(run, path)
         if "cycle" in run:
             run = {**run, "cycle": str((path.parent / run["cycle"]).resolve())}
         model = cls(built, str(path), run, data)
@@ -197,9 +230,17 @@ class Model:
         """The inputs a cycle may leave out (held at 0): the model file's run.default_inputs, checked."""
         return default_inputs(self.run_settings, self.variant, self.dae.u_names, self.source)
 
+    def component_values(self) -> dict:
+        """{DAE parameter: SI value} as the components hold them (a run's parameter_values go above)."""
+        return {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in self.dae.p}
+
     def check(self) -> dict:
         dae = self.dae
         self.default_inputs()  # names that are no input of the model are a fault `dcsim check` reports
+        try:
+            check_start(self.system, dae, self.component_values())
+        except ModelError as exc:
+            raise ModelError(f"{self.source}: {exc}") from None
         return {**dae.report, "model": self.source,
                 "nominal_scales": {d.name: [d.nominal, d.unit] for d in dae.x + dae.z}}
 
@@ -237,7 +278,7 @@ class Model:
         t_end = t_end if t_end is not None else (cycle.duration if cycle else 1.0)
         dt = dt if dt is not None else (cycle.dt if cycle else 0.01)
         steady = self.run_settings.get("steady_start", True) if steady_start is None else steady_start
-        params = {d.name: d.owner.values[d.name.rsplit(".", 1)[1]] for d in dae.p}
+        params = self.component_values()
         for name, value in (parameter_values or {}).items():
             if name not in params:  # a value that would change nothing is an error, not ignored
                 raise ModelError(f"{self.source}: parameter_values: '{name}' is no DAE parameter of this model"
@@ -245,6 +286,10 @@ class Model:
                                  f"Simulation.parameters, which derives what follows from it)")
             params[name] = float(value)
         opts = options if options is not None else self.solver_options(**solver_kw)
+        try:
+            check_start(self.system, dae, params, x0)
+        except ModelError as exc:
+            raise ModelError(f"{self.source}: {exc}") from None
         try:
             sol = self.simulator.run(t_end, dt, inputs, params, bool(steady), opts, x0=x0, progress=progress)
         except SteadyStartError as exc:

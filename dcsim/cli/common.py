@@ -7,6 +7,7 @@ permissions), 130 / 143 interrupted by SIGINT / SIGTERM.
 """
 from __future__ import annotations
 
+import math
 import sys
 import traceback
 
@@ -18,6 +19,7 @@ def parse_sets(items) -> dict:
     import yaml  # the commands' modules stay light until a command runs (dcsim --help)
 
     from dcsim.core.component import ModelError
+    from dcsim.foundations.yamlfile import safe_load, yaml_problem
 
     out = {}
     for item in items or []:
@@ -27,9 +29,9 @@ def parse_sets(items) -> dict:
         if not key.strip():
             raise ModelError(f"--set {item}: the component.parameter before '=' is empty")
         try:
-            parsed = yaml.safe_load(value) if value.strip() else value
-        except yaml.YAMLError as exc:
-            raise ModelError(f"--set {item}: the value is not valid YAML ({' '.join(str(exc).split())[:120]}); "
+            parsed = safe_load(value) if value.strip() else value
+        except (yaml.YAMLError, RecursionError) as exc:
+            raise ModelError(f"--set {item[:80]}: the value is not valid YAML{yaml_problem(exc, value)[:120]}; "
                              f"quote it for the shell, e.g. --set '{key.strip()}=90 mm'") from None
         if isinstance(parsed, (dict, list)):
             raise ModelError(f"--set {item}: expected one value (a number or 'number unit'), got a "
@@ -64,8 +66,10 @@ def parse_list(text: str, option: str, kind=float, count: int | None = None) -> 
     return values
 
 
-def check_file_target(path, option: str):
-    """A single output file (fit's YAML and plot): not a folder, its folder writable, its name not too long."""
+def check_file_target(path, option: str, inputs=(), ours=None):
+    """A single output file (fit's YAML and plot): not a folder, not one of the `inputs`, its folder writable, its
+    name not too long; an existing file only when `ours(first bytes)` says dcsim wrote it (else a user's file,
+    e.g. a model, would be overwritten)."""
     import os
     from pathlib import Path
 
@@ -74,6 +78,18 @@ def check_file_target(path, option: str):
     path = Path(path)
     if path.is_dir():
         raise OutputError(f"{option} {path}: is a folder; give a file name")
+    for given in inputs:
+        if path.exists() and Path(given).exists() and path.resolve() == Path(given).resolve():
+            raise OutputError(f"{option} {path}: is the input {given}; give another file name")
+    if ours is not None and path.is_file():
+        try:
+            with open(path, "rb") as fh:
+                head = fh.read(4096)
+        except OSError:
+            head = b""
+        if not ours(head):
+            raise OutputError(f"{option} {path}: exists and was not written by dcsim; give a new file name, or "
+                              f"delete it first")
     parent = path.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -131,8 +147,8 @@ def run_guarded(func, args, debug: bool = False) -> int:
             name = f"{exc.filename}: " if exc.filename else ""
             print(f"error: {name}{exc.strerror or exc}; an earlier complete result is kept", file=sys.stderr)
             return EXIT_OS
-        if isinstance(exc, user_error_types()):
-            print(f"error: {exc}", file=sys.stderr)
+        if isinstance(exc, user_error_types()):  # a spec with several mistakes: one line each
+            print("\n".join(f"error: {line}" for line in str(exc).splitlines() or [""]), file=sys.stderr)
             return EXIT_USER
         print(f"internal error: {type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''} "
               f"(dcsim --debug ... shows the traceback)", file=sys.stderr)
@@ -141,9 +157,9 @@ def run_guarded(func, args, debug: bool = False) -> int:
 
 def add_solver_options(parser):
     """--rtol, --atol, --no-compile: the same for every command that integrates."""
-    parser.add_argument("--rtol", type=positive_float("--rtol"), help="IDAS relative tolerance (default: the "
+    parser.add_argument("--rtol", type=positive_float("--rtol", below=1), help="IDAS relative tolerance (default: the "
                         "model file's run.rtol, else 1e-6)")
-    parser.add_argument("--atol", type=positive_float("--atol"), help="IDAS absolute tolerance on the scaled "
+    parser.add_argument("--atol", type=positive_float("--atol", below=1), help="IDAS absolute tolerance on the scaled "
                         "variables, x / x_nominal (default: run.atol, else 1e-6)")
     parser.add_argument("--no-compile", action="store_true", help="run the DAE functions interpreted (no C "
                         "compiler, no cache)")
@@ -183,15 +199,32 @@ def apply_solver_options(args):
     solver_from_args(args)
 
 
-def positive_float(option: str):
+def positive_float(option: str, example: str = "1e-6", below: float = math.inf):
+    """An argparse type: a finite number above 0 (and below `below`), else one line naming the option."""
     def parse(text):
         import argparse
 
         try:
             value = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number, e.g. 1e-6") from None
-        if not value > 0:
-            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number, e.g. 1e-6")
+            value = math.nan
+        if not (0 < value < below and math.isfinite(value)):
+            limit = f" below {below:g}" if math.isfinite(below) else ""
+            raise argparse.ArgumentTypeError(f"{option} {text}: expected a positive number{limit}, e.g. {example}")
+        return value
+    return parse
+
+
+def whole_number(option: str, minimum: int = 1):
+    """An argparse type: a whole number >= minimum, else one line naming the option."""
+    def parse(text):
+        import argparse
+
+        try:
+            value = int(text)
+        except ValueError:
+            value = minimum - 1
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{option} {text}: expected a whole number >= {minimum}")
         return value
     return parse

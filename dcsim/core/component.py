@@ -143,6 +143,11 @@ class Component:
                 raise ModelError(f"{type(self).__name__} '{self.name}': option '{key}' = {raw!r} is not one of "
                                  f"{list(decl.choices)}{nearest(str(raw), map(str, decl.choices))}")
             self.option_values[key] = raw
+        self.check_values(self.values)
+
+    def check_values(self, values: dict) -> None:
+        """Raise a ModelError when values that are each valid are impossible together (a rod wider than its
+        bore); a component with such a rule overrides this."""
 
     def convert(self, key: str, raw) -> float:
         decl = self.params[key]
@@ -169,14 +174,20 @@ class Component:
         if key not in self.params:
             raise ModelError(f"{type(self).__name__} '{self.name}': unknown parameter '{key}'"
                              f"{nearest(key, self.params)}")
-        self.values[key] = self.convert(key, raw)
+        value = self.convert(key, raw)
+        self.check_values({**self.values, key: value})
+        self.values[key] = value
 
     def mark_design(self, key: str, lower, upper):
         """Mark a parameter as a design variable with bounds (SI numbers or unit strings)."""
         if key not in self.params:
             raise ModelError(f"{type(self).__name__} '{self.name}': cannot mark unknown parameter '{key}' as "
                              f"design{nearest(key, self.params)}")
-        self.design[key] = (self.convert(key, lower), self.convert(key, upper))
+        lo, hi = self.convert(key, lower), self.convert(key, upper)
+        if not lo < hi:
+            raise ModelError(f"{type(self).__name__} '{self.name}': design bounds of '{key}' [{lower}, {upper}]: "
+                             f"expected [lower, upper] with lower < upper")
+        self.design[key] = (lo, hi)
 
     # ------------------------------------------------------------ hierarchy
     @property

@@ -25,11 +25,24 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from dcsim.foundations.textfile import read_text
 from dcsim.foundations.units import UnitError, display_unit, offset_aware_to_si, parse_header, same_dimension, to_si
+
+# rows x columns read at most: a 10 ms record of 20 columns over 80 minutes; held as Python strings while parsed,
+# that many cells take about 0.6 GB, so a larger (or hostile) file is refused before it is split
+MAX_CELLS = 10_000_000
+MAX_COLUMNS = 1000  # a data logger's export has tens to hundreds of channels
 
 
 class DataError(ValueError):
     """Bad measurement data: the message names the file, the column and what was expected."""
+
+
+def listing(names, limit: int = 12) -> str:
+    """'a, b, c' of column names, the first `limit` and how many more (a file may have thousands)."""
+    names = list(names)
+    more = f", ... ({len(names)} in all)" if len(names) > limit else ""
+    return ", ".join(str(n)[:60] for n in names[:limit]) + more
 
 
 def _linear_map(unit: str, si_unit: str) -> tuple[float, float]:
@@ -49,10 +62,8 @@ def read_table(path: Path, example_header: str):
 
     The one reader of the format: a `#` comment block, a header row of 'name [unit]' columns, rows of cells;
     a row with the wrong number of cells is an error naming its line."""
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as exc:
-        raise DataError(f"{path}: cannot read the file ({exc.strerror})") from exc
+    text = read_text(path, DataError, what="data file")
+    lines = text.splitlines()
     comments, n = [], 0
     while n < len(lines) and (lines[n].lstrip().startswith("#") or not lines[n].strip()):
         if lines[n].lstrip().startswith("#"):
@@ -60,8 +71,28 @@ def read_table(path: Path, example_header: str):
         n += 1
     if n == len(lines):
         raise DataError(f"{path}: no header row after the comment block (expected e.g. '{example_header}')")
-    header = [parse_header(c) for c in lines[n].split(",")]
+    cells = (len(lines) - n) * (lines[n].count(",") + 1)
+    if cells > MAX_CELLS:
+        raise DataError(f"{path}: {len(lines) - n - 1} rows x {lines[n].count(',') + 1} columns, more than the "
+                        f"{MAX_CELLS:,} cells dcsim reads; keep the columns used, or fewer rows")
+    raw = lines[n].split(",")
+    if len(raw) == 1 and (";" in lines[n] or "\t" in lines[n]):  # a spreadsheet's export in a comma-decimal locale
+        sep = "';'" if ";" in lines[n] else "tab"
+        raise DataError(f"{path}: line {n + 1}: the header is separated by {sep}, not ','; save the file as "
+                        f"comma-separated values with '.' decimals (e.g. '{example_header}')")
+    if len(raw) > MAX_COLUMNS:
+        raise DataError(f"{path}: {len(raw):,} columns in the header (line {n + 1}), more than the {MAX_COLUMNS:,} "
+                        f"dcsim reads; keep the columns used")
+    header = [parse_header(c) for c in raw]
     names = [h[0] for h in header]
+    for col, (text, (name, _)) in enumerate(zip(raw, header), start=1):
+        if not name or "[" in name or "]" in name:
+            what = "has no name" if not name else f"'{text.strip()[:40]}' is not 'name [unit]'"
+            raise DataError(f"{path}: line {n + 1}, column {col} of the header {what} (expected 'name [unit]', "
+                            f"e.g. '{example_header.split(',')[0]}')")
+    dup = sorted({c for c in names if names.count(c) > 1})
+    if dup:
+        raise DataError(f"{path}: column '{dup[0]}' appears more than once in the header (line {n + 1})")
     body = [(i + 1, line.split(",")) for i, line in enumerate(lines[n + 1:], start=n + 1) if line.strip()]
     for lineno, cells in body:
         if len(cells) != len(names):
@@ -99,7 +130,7 @@ def read_csv(path, required: dict[str, str], optional: dict[str, str] | None = N
         if name not in names:
             if name in required:
                 raise DataError(f"{path}: missing column '{name}' (expected in {si_unit} or a compatible unit); "
-                                f"available columns: {', '.join(names)}")
+                                f"available columns: {listing(names)}")
             continue
         col = names.index(name)
         unit = header[col][1]

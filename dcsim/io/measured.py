@@ -49,7 +49,8 @@ import yaml
 
 from dcsim.core.component import nearest
 from dcsim.foundations.units import UnitError, display_unit, same_dimension, to_si
-from dcsim.io.csvdata import DataError, column_values, convert, local_spikes, metadata, read_table
+from dcsim.foundations.yamlfile import load_yaml
+from dcsim.io.csvdata import DataError, column_values, convert, listing, local_spikes, metadata, read_table
 
 
 class MeasuredDataWarning(UserWarning):
@@ -118,13 +119,10 @@ def _list(value, where):
 def _read_spec(csv_path: Path, comments: str, sidecar) -> tuple[dict, Path | None]:
     """{'inputs': [...], 'measurements': {name: noise string or None}, 'ignore': [...], 'model': ...}."""
     path = Path(sidecar) if sidecar else sidecar_path(csv_path)
+    if sidecar and not path.exists():  # a sidecar the user named is never silently replaced by guesses
+        raise DataError(f"{path}: sidecar not found (given for {csv_path})")
     if path.exists() and path.resolve() != csv_path.resolve():
-        try:
-            raw = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as exc:
-            raise DataError(f"{path}: not valid YAML: {exc}") from None
-        if not isinstance(raw, dict):
-            raise DataError(f"{path}: expected a mapping with inputs, measurements (and ignore, model)")
+        raw = load_yaml(path, DataError)
         unknown = set(raw) - {"inputs", "measurements", "ignore", "model", "description", "notes"}
         if unknown:
             key = sorted(unknown)[0]
@@ -166,9 +164,6 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
     model_inputs: the model's input names. Without them only the file's own consistency is checked."""
     path = Path(path)
     comments, header, names, body = read_table(path, "time [s],name [unit],...")
-    dup = sorted({c for c in names if names.count(c) > 1})
-    if dup:
-        raise DataError(f"{path}: column '{dup[0]}' appears more than once in the header")
     if len(body) < 3:
         raise DataError(f"{path}: {len(body)} data rows; a record needs at least 3")
     comment_text = "\n".join(comments)
@@ -187,7 +182,7 @@ def read_measured(path, model_units: dict | None = None, model_inputs=None, side
         si = model_units[c] if model_units else _si_of(header[names.index(c)][1])
         meas[c], file_units[c] = rec.column(c, si, kind="measurement", nan_ok=allow_missing)
         units[c] = si
-    noise, source = _noise_levels(rec, t, meas, meas_spec, units)
+    noise, source = _noise_levels(rec, t, meas, meas_spec, units, spec.get("source"))
     refuse_spikes(path, header, names, body, meas, noise, source)
     return MeasuredData(path, t, inp, meas, units, file_units, noise, source, comment_text, spec, rec.notes, side)
 
@@ -269,7 +264,7 @@ def _time_column(rec: _Record):
     path, names, body = rec.path, rec.names, rec.body
     tname = next((c for c in ("time", "t") if c in names), None)
     if tname is None:
-        raise DataError(f"{path}: no time column (expected a column 'time [s]'); columns: {', '.join(names)}")
+        raise DataError(f"{path}: no time column (expected a column 'time [s]'); columns: {listing(names)}")
     t, _ = rec.column(tname, "s", kind="time")
     dt = np.diff(t)
     if np.any(dt <= 0):
@@ -298,7 +293,7 @@ def _classify_columns(rec: _Record, spec: dict, tname: str, model_units: dict | 
         for c in inputs + list(meas_spec):
             if c not in names:
                 raise DataError(f"{path}: declared column '{c}' ({src}) is not in the file{nearest(c, others)}; "
-                                f"columns: {', '.join(others)}")
+                                f"columns: {listing(others)}")
         both = set(inputs) & set(meas_spec)
         if both:
             raise DataError(f"{path}: column '{sorted(both)[0]}' is declared both as input and as measurement ({src})")
@@ -334,9 +329,11 @@ def _classify_columns(rec: _Record, spec: dict, tname: str, model_units: dict | 
     return inputs, meas_spec
 
 
-def _noise_levels(rec: _Record, t, meas: dict, meas_spec: dict, units: dict):
-    """({name: noise std (SI)}, {name: 'given' | 'estimated' | 'range/100'}) of every measurement."""
+def _noise_levels(rec: _Record, t, meas: dict, meas_spec: dict, units: dict, where=None):
+    """({name: noise std (SI)}, {name: 'given' | 'estimated' | 'range/100'}) of every measurement; `where` names
+    the declarations (the sidecar, or the CSV's header block) in the error of a given noise that is no noise."""
     path = rec.path
+    where = where or path
     noise, source = {}, {}
     estimated = []
     for c, raw in meas_spec.items():
@@ -348,8 +345,11 @@ def _noise_levels(rec: _Record, t, meas: dict, meas_spec: dict, units: dict):
             try:
                 noise[c] = to_si(raw, units[c]) if not isinstance(raw, (int, float)) else float(raw)
             except UnitError as exc:
-                raise DataError(f"{path}: noise of '{c}': {exc} (expected a value in {units[c]} or a compatible "
-                                f"unit)") from None
+                raise DataError(f"{where}: measurements.{c}.noise: {exc} (expected a value in {units[c]} or a "
+                                f"compatible unit)") from None
+            if isinstance(raw, bool) or not (np.isfinite(noise[c]) and noise[c] > 0):  # never replaced silently
+                raise DataError(f"{where}: measurements.{c}.noise: {raw}: expected the sensor's standard deviation, "
+                                f"a positive value in {units[c]} (or leave it out to estimate it from the record)")
             source[c] = "given"
         if not np.isfinite(noise[c]) or noise[c] <= 0:
             rng = float(np.nanmax(meas[c]) - np.nanmin(meas[c]))

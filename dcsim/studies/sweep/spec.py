@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import re
 import statistics
 from dataclasses import dataclass, field
@@ -40,6 +41,9 @@ TOP_KEYS = ("model", "system", "cycles", "t_end", "parameters", "method", "sampl
 METHODS = ("grid", "lhs", "random")
 DISTRIBUTIONS = {"uniform": ("low", "high"), "normal": ("mean", "std"), "lognormal": ("median", "sigma")}
 _QUANTITY = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*")
+
+
+MAX_POINTS = 100_000  # simulations of one sweep: at about 1 s of CPU each, a day on two cores
 
 
 class SpecError(ValueError):
@@ -199,7 +203,7 @@ def _parameter(column: str, entry, method: str, where: str, errors: list) -> Par
                 errors.append(f"{where}.count: a range on a grid needs a whole number of points >= 1")
                 return None
             p.count = count
-        elif "count" in entry:
+        elif "count" in entry and method in METHODS:  # an unknown method is its own error, not this one
             errors.append(f"{where}.count: only for method grid (lhs and random sample the range uniformly)")
     else:
         p.distribution = entry["distribution"]
@@ -305,13 +309,20 @@ def load_spec(source) -> Spec:
             p = _parameter(str(column), entry, method, f"parameters.{column}", errors)
             if p is not None:
                 parameters.append(p)
+    size = math.prod(len(p.values) if p.kind == "values" else p.count for p in parameters) if method == "grid" \
+        else samples if isinstance(samples, int) else 0
+    if size > MAX_POINTS:
+        errors.append(f"parameters: {size:,} points, more than the {MAX_POINTS:,} a sweep runs (each is a "
+                      f"simulation); fewer values, a smaller count or fewer samples")
+    before = len(errors)
     metrics = _metrics(raw.get("metrics"), "metrics", errors)
+    metrics_ok = len(errors) == before  # else plot.color below would repeat the metrics' mistake
     simulate_kw = _simulate_kw(raw, errors)
     batch = raw.get("batch")
     if batch is not None and (not isinstance(batch, int) or isinstance(batch, bool) or batch < 1):
         errors.append("batch: expected a whole number of points per task >= 1")
     color = (raw.get("plot") or {}).get("color") if isinstance(raw.get("plot"), dict) else None
-    if color is not None and color not in metrics:
+    if color is not None and color not in metrics and metrics_ok:
         errors.append(f"plot.color: {color!r} is not one of the metrics ({', '.join(metrics)})")
     if errors:
         raise SpecError("\n".join(f"{label}: {e}" for e in errors))
@@ -325,6 +336,8 @@ def _simulate_kw(raw: dict, errors: list) -> dict:
         try:
             value, unit = split_quantity(raw["t_end"])
             kw["t_end"] = value * factor(unit, "s") if unit else value
+            if not (kw["t_end"] > 0 and math.isfinite(kw["t_end"])):
+                errors.append(f"t_end: {raw['t_end']}: expected a positive time, e.g. 2 s")
         except (ValueError, UnitError) as exc:
             errors.append(f"t_end: {exc}")
     tol = raw.get("tolerances") or {}
