@@ -6,6 +6,7 @@ from pathlib import Path
 
 import yaml
 
+from dcsim.foundations.yamlfile import safe_load
 from dcsim.io.yaml_edit import absolute_paths, edited_as_intended, rebase_paths, set_component_keys
 from dcsim.studies.diagnosis.effects import EFFECTS, components_of, yaml_quantity
 from dcsim.studies.diagnosis.fit import Problem
@@ -50,7 +51,7 @@ def write_augmented_yaml(model_path, problem: Problem, theta, out_path, data_pat
             "# Everything else is the original file (relative paths adjusted to this folder).", ""]
     new = "\n".join(h for h in head if h is not None) + "\n" + new
     if not edited_as_intended(new, text, changes, model_path, out_path):
-        data = yaml.safe_load(text)
+        data = safe_load(text)  # the bounded parser (foundations/yamlfile.py), as every read
         for comp, kv in changes.items():
             data["components"][comp].update(kv)
         new = ("\n".join(h for h in head if h is not None)
