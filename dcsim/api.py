@@ -24,7 +24,7 @@ from dcsim.foundations.units import UnitError, to_display, to_si
 from dcsim.io.model_yaml import FLUID_KEYS, YamlError, build_system, mark_design, merged_model_dict, with_fluid
 from dcsim.parameters import Parameters, nearest_name, parameters_of
 from dcsim.solve.limits import check_start, check_travel
-from dcsim.solve.options import SolverOptions, per_variant
+from dcsim.solve.options import TOLERANCE_EXPECTED, SolverOptions, is_tolerance, per_variant
 from dcsim.solve.simulate import SimulationError, Simulator, SteadyStartError
 
 RUN_KEYS = {"cycle": None, "rtol": "1", "atol": "1", "steady_start": None, "chunk": None, "max_step": "s",
@@ -39,12 +39,12 @@ def check_run_settings(run: dict, path) -> None:
     for key in ("rtol", "atol"):
         if key in run:
             value = run[key]
-            try:
+            try:  # YAML reads 1e-6 (no dot) as text
                 number = float(value) if not isinstance(value, bool) else math.nan
             except (TypeError, ValueError):
                 number = math.nan
-            if not (0 < number < 1):
-                raise YamlError(f"{path}: run.{key}: {value}: expected a number between 0 and 1, e.g. 1e-6")
+            if not is_tolerance(number):
+                raise YamlError(f"{path}: run.{key}: {value}: expected {TOLERANCE_EXPECTED}")
     if "chunk" in run and (isinstance(run["chunk"], bool) or not isinstance(run["chunk"], int) or run["chunk"] < 1):
         raise YamlError(f"{path}: run.chunk: {run['chunk']!r}: expected a whole number of output steps >= 1")
     if "max_step" in run:
@@ -97,9 +97,7 @@ class Model:
             variant = None
             check_overrides(data, path, overrides)
             built = build_system(data, path, overrides)
-        run = data.get("run") or {}
-        if not isinstance(run, dict):
-            raise YamlError(f"{path}: run: expected a mapping of {', '.join(RUN_KEYS)}, got {type(run).__name__}")
+        run = data.get("run") or {}  # a mapping: merged_model_dict checks each section's type
         for key in run:
             if key not in RUN_KEYS:
                 raise YamlError(f"{path}: run.{key}: unknown key; valid: {', '.join(RUN_KEYS)}")

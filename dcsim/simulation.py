@@ -31,7 +31,7 @@ from dcsim.cycles.cycle import Cycle
 from dcsim.foundations.textfile import read_text
 from dcsim.parameters import Parameters
 from dcsim.solve import compiled
-from dcsim.solve.options import SolverOptions
+from dcsim.solve.options import TOLERANCE_EXPECTED, SolverOptions, is_tolerance
 from dcsim.solve.simulate import SimulationError
 
 log = logging.getLogger("dcsim.simulation")
@@ -67,9 +67,8 @@ class Solver:
             raise ValueError(f"Solver {name}={getattr(self, name)!r}: expected {expected}")
 
         for name in ("rtol", "atol"):
-            v = getattr(self, name)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 < v < 1):
-                bad(name, "a number between 0 and 1, e.g. 1e-6")
+            if getattr(self, name) is not None and not is_tolerance(getattr(self, name)):
+                bad(name, TOLERANCE_EXPECTED)
         v = self.max_step
         if v is not None and (isinstance(v, bool) or not isinstance(v, numbers.Real) or not 0 <= v < math.inf):
             bad("max_step", "a time in s >= 0 (0: IDAS chooses)")

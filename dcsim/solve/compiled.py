@@ -42,6 +42,7 @@ from pathlib import Path
 import casadi as cs
 
 from dcsim.foundations.cachedir import cache_dir, compiler, compiling_allowed
+from dcsim.solve import cc_cache
 
 FLAGS = ["-O1"]  # -O1: most of -O3's speed on this generated straight-line code at a third of its compile time
 _announced: set = set()
@@ -179,7 +180,8 @@ def load_saved(path: Path) -> cs.Function | None:
         F = cs.Function.load(str(path))
     except RuntimeError:  # cut short, its library gone, another build of CasADi: built (and saved) again
         return None
-    _log("hit", "load", path.stem, time.perf_counter() - t0)
+    with contextlib.suppress(OSError):  # a row of the cache's log in the compiler front's format, tagged by pid
+        cc_cache.log(str(cache_dir()), "hit", "load", path.stem, time.perf_counter() - t0, str(os.getpid()))
     return F
 
 
@@ -195,12 +197,6 @@ def save(F: cs.Function, path: Path) -> bool:
         with contextlib.suppress(OSError):
             tmp.unlink()
         return False
-
-
-def _log(status: str, step: str, key: str, seconds: float) -> None:
-    """One row of the cache's log in cc_cache.py's format, tagged with this process's id."""
-    with contextlib.suppress(OSError), open(cache_dir() / "log", "a") as fh:
-        fh.write(f"{status} {step} {key} {seconds:.3f} {os.getpid()}\n")
 
 
 def build(make, key, what: str, name: str, fingerprint: bytes | None = None) -> tuple:

@@ -38,11 +38,8 @@ def check_start(system, dae, params: dict, x0: dict | None = None):
     start = dict(zip(dae.x_names, np.asarray(dae.start_fun(p), float).ravel()))
     start.update(x0 or {})
     for comp, name, lower, upper, _ in limits:
-        sign, rep, seen = 1.0, name, set()
-        while rep in dae.aliases and rep not in seen:  # the rod's x is the load's state, through the connection
-            seen.add(rep)
-            factor, rep = dae.aliases[rep]
-            sign *= factor
+        # the rod's x is the load's state, through the connection (an alias maps straight to its representative)
+        sign, rep = dae.aliases.get(name, (1.0, name))
         if rep not in start:
             continue
         value = sign * start[rep]

@@ -1,7 +1,15 @@
 """The integrator's settings of one run (dcsim.Solver resolves to these against a model file's `run:` section)."""
 from __future__ import annotations
 
+import numbers
 from dataclasses import asdict, dataclass, fields
+
+TOLERANCE_EXPECTED = "a number between 0 and 1, e.g. 1e-6"
+
+
+def is_tolerance(value) -> bool:
+    """Whether `value` can be an rtol or atol: a number (not a bool) strictly between 0 and 1."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and 0 < value < 1
 
 
 @dataclass
